@@ -1,0 +1,105 @@
+/* C ABI of the native firmware build (libmeeso_native.so).
+ *
+ * One instance = one virtual Arduino Due running the unmodified portable core,
+ * with a simulated clock (1 ms ticks), an MLX90393 register-level emulator on
+ * an emulated I2C bus, and a byte pipe standing in for the USB serial link.
+ * Python (sim/, host/, hil_tests/) drives it through ctypes. Deterministic:
+ * the same seed and the same calls give the same bytes and DAC codes.
+ */
+#ifndef MEESO_NATIVE_H
+#define MEESO_NATIVE_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MEESO_NATIVE_ABI_VERSION 1u
+
+typedef struct meeso_native meeso_native;
+
+/* Faults the emulated sensor and bus can be told to show. */
+enum meeso_native_fault {
+  MEESO_FAULT_NAK = 1,          /* sensor stops acknowledging its address */
+  MEESO_FAULT_STUCK_BUS = 2,    /* SDA held low: every transaction times out */
+  MEESO_FAULT_STALE = 3,        /* sensor acks but its data stop updating */
+  MEESO_FAULT_WRONG_ID = 4,     /* a different device answers at the address */
+  MEESO_FAULT_SENSOR_RESET = 5, /* one-shot: the sensor resets itself (power glitch) */
+  MEESO_FAULT_UNPLUG = 6        /* sensor gone: NAK and registers lost; on clear it powers up fresh */
+};
+
+typedef struct {
+  uint32_t tick;           /* ticks since boot */
+  uint64_t t_us;           /* simulated time */
+  float theta_rad;         /* tracker's magnet angle at the next DAC edge */
+  float freq_hz;           /* tracker's frequency estimate (signed) */
+  int32_t lock;            /* 0 none, 1 acquiring, 2 locked */
+  int32_t mode;            /* 0 off, 1 dc, 2 sine, 3 square, 4 delay */
+  uint32_t faults_active;  /* FaultBits (firmware.h) */
+  uint32_t faults_latched; /* sticky until the `clear` command */
+  uint32_t overruns;       /* tick overruns */
+  uint32_t tele_drops;     /* telemetry frames dropped because the link was full */
+  uint32_t rx_drops;       /* host bytes lost because the RX buffer was full */
+  uint32_t sensor_samples; /* fresh samples delivered by the driver */
+  float v_cmd_v;           /* commanded volts for the next edge */
+  uint16_t dac_code;       /* code on DAC0 since the last edge */
+  float bx_ut, by_ut;      /* latest sensor reading */
+} meeso_native_state;
+
+uint32_t meeso_native_abi_version(void);
+
+/* seed drives the emulator's noise; boot ids derive from it too. */
+meeso_native* meeso_native_create(uint64_t seed);
+void meeso_native_destroy(meeso_native* fw);
+
+/* A device reset (as the reset button): firmware state back to boot, a new
+ * boot id, pending bytes lost; the sensor keeps its power. */
+void meeso_native_reset(meeso_native* fw);
+
+/* The true field at the sensor, in the sensor's X/Y/Z frame, at the current
+ * simulated time. The emulator interpolates linearly between successive calls
+ * to evaluate the field at the middle of each axis's conversion window. */
+void meeso_native_set_field_ut(meeso_native* fw, float bx_ut, float by_ut, float bz_ut);
+
+/* Sensor noise, RMS per axis in uT (default: the datasheet-typical value for
+ * the chosen gain). */
+void meeso_native_set_noise_ut(meeso_native* fw, float rms_ut);
+
+/* Advance n ticks; each tick = DAC edge, tick(), service(). */
+void meeso_native_step(meeso_native* fw, uint32_t n);
+
+/* Run only the background service (command handling, telemetry formatting)
+ * without advancing time: lets a real-time bench answer commands at once. */
+void meeso_native_service(meeso_native* fw);
+
+/* Batch: for i in [0, n): set field (field_ut[3i..3i+2]), step one tick, and
+ * record the DAC code written at that tick's edge and the commanded volts.
+ * Either output pointer may be NULL. */
+void meeso_native_run(meeso_native* fw, uint32_t n, const float* field_ut, uint16_t* dac_code_out,
+                      float* v_cmd_out);
+
+uint16_t meeso_native_dac_code(const meeso_native* fw);
+float meeso_native_v_cmd(const meeso_native* fw);
+/* Volts the firmware's output calibration says dac_code produces. */
+float meeso_native_v_out(const meeso_native* fw);
+
+/* Host -> device bytes; returns how many the device's RX buffer accepted. */
+size_t meeso_native_rx_write(meeso_native* fw, const uint8_t* data, size_t n);
+/* Device -> host bytes; returns how many were copied. */
+size_t meeso_native_tx_read(meeso_native* fw, uint8_t* buf, size_t cap);
+/* Link model: bytes per tick the virtual USB link can carry (0 = unlimited,
+ * the default). With the host not reading (attached = 0) the link fills and
+ * telemetry is dropped and counted, as on a Due whose host went away. */
+void meeso_native_set_link(meeso_native* fw, uint32_t bytes_per_tick, int host_reading);
+
+void meeso_native_inject_fault(meeso_native* fw, int fault, int active);
+
+void meeso_native_get_state(const meeso_native* fw, meeso_native_state* out);
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* MEESO_NATIVE_H */
