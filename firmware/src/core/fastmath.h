@@ -106,14 +106,15 @@ inline float atan_poly_(float t) {
   return p * t;
 }
 
-// (-pi, pi]; atan2(0, 0) = 0; one divide.
+// (-pi, pi]; atan2(0, 0) = 0 and NaN inputs give 0; one divide.
 inline float fast_atan2(float y, float x) {
   float ax = x < 0.0f ? -x : x;
   float ay = y < 0.0f ? -y : y;
-  if (!(ax > 0.0f) && !(ay > 0.0f)) return 0.0f;  // zero or NaN
+  if (!(ax + ay > 0.0f)) return 0.0f;  // both zero, or a NaN
   float r;
   if (ay <= ax) {
     r = atan_poly_(ay / ax);
+    if (!(r == r)) return 0.0f;  // inf / inf
   } else {
     r = kHalfPi - atan_poly_(ax / ay);
   }

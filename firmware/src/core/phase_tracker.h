@@ -21,7 +21,7 @@
 
 #include <stdint.h>
 
-#include "firmware.h"
+#include "firmware_types.h"
 
 namespace meeso {
 

@@ -17,7 +17,7 @@
 #include <stdint.h>
 
 #include "config.h"
-#include "firmware.h"
+#include "firmware_types.h"
 
 namespace meeso {
 
