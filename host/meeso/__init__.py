@@ -1,0 +1,83 @@
+"""meeso: host library and CLI for the MEESo robot rig controller.
+
+import meeso
+with meeso.connect("auto") as rig:
+    rig.square(amplitude_v=3.0, phase_deg=270)
+"""
+
+from __future__ import annotations
+
+from .errors import (
+    ConnectionLost,
+    ConnectionProblem,
+    DeviceError,
+    MalformedLine,
+    MeesoError,
+    NoBoardError,
+    PortBusyError,
+    PortOpenError,
+    ProtocolMismatchError,
+    ReplyTimeout,
+    SeveralBoardsError,
+    UsageError,
+)
+from .ports import DuePort, list_ports, resolve_port
+from .protocol import PROTO_VERSION, ErrorReply, Event, Reply, TelemetryFrame
+from .rig import Identity, ParamInfo, ResetCallback, Rig, Status, TelemetryStream
+from .transport import Transport
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "PROTO_VERSION",
+    "ConnectionLost",
+    "ConnectionProblem",
+    "DeviceError",
+    "DuePort",
+    "ErrorReply",
+    "Event",
+    "Identity",
+    "MalformedLine",
+    "MeesoError",
+    "NoBoardError",
+    "ParamInfo",
+    "PortBusyError",
+    "PortOpenError",
+    "ProtocolMismatchError",
+    "Reply",
+    "ReplyTimeout",
+    "Rig",
+    "SeveralBoardsError",
+    "Status",
+    "TelemetryFrame",
+    "TelemetryStream",
+    "Transport",
+    "UsageError",
+    "connect",
+    "list_ports",
+]
+
+
+def connect(
+    port: str = "auto",
+    *,
+    timeout_s: float = 1.0,
+    retries: int = 2,
+    reapply: bool = False,
+    on_reset: ResetCallback | None = None,
+    exclusive: bool = True,
+) -> Rig:
+    """Open the board, identify it (checks proto=1) and return a Rig (a context manager).
+
+    port: "auto" (the one Arduino Due's native port), a device path, a pty, or
+    any pyserial URL (socket://host:port, loop://).
+    """
+    device = resolve_port(port)
+    transport = Transport(device, exclusive=exclusive)
+    rig = Rig(transport, timeout_s=timeout_s, retries=retries, reapply=reapply, on_reset=on_reset)
+    try:
+        rig.identify()
+    except BaseException:
+        rig.close()
+        raise
+    return rig

@@ -1,0 +1,1 @@
+"""The `meeso` command line (entry point: meeso.cli.main:main)."""

@@ -1,0 +1,169 @@
+"""`bench` (the real-time virtual bench), `bench run`, `sim sweep`, `sim table1`, `flash`.
+
+The simulator (meeso_sim) is imported only when one of its commands runs, so
+the rest of the CLI works without it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import json
+import sys
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+from ..errors import UsageError
+from .common import EXIT_OK, emit
+
+
+def _sim(module: str) -> ModuleType:
+    try:
+        return importlib.import_module(f"meeso_sim.{module}")
+    except ImportError as exc:
+        raise UsageError(
+            f"the simulator module meeso_sim.{module} is not available ({exc}); "
+            "install the project (make setup)"
+        ) from exc
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    if getattr(args, "bench_cmd", None) == "run":
+        return cmd_bench_run(args)
+    from ..vbench import run_bench_process
+
+    if args.json:
+        print(json.dumps({"note": "the port is announced as port=<path> on stdout"}))
+    print(
+        "virtual bench: native firmware in real time; Ctrl-C stops it. Connect with "
+        "`meeso info --port <path>`.",
+        file=sys.stderr,
+    )
+    return run_bench_process(args.source, args.seed, args.link, args.control)
+
+
+def cmd_bench_run(args: argparse.Namespace) -> int:
+    scenario = Path(args.scenario)
+    if not scenario.is_file():
+        raise UsageError(f"scenario file {scenario} does not exist")
+    mod = _sim("scenario")
+    trace = mod.run_scenario(scenario, Path(args.out), progress=not args.quiet)
+    emit(args, {"trace": str(trace)}, f"wrote {trace}")
+    return EXIT_OK
+
+
+def _floats(text: str) -> list[float]:
+    try:
+        return [float(x) for x in text.split(",") if x.strip()]
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r}: expected numbers like -3,-2,0,2,3") from None
+
+
+def cmd_sim_sweep(args: argparse.Namespace) -> int:
+    mod = _sim("experiments")
+    result: dict[str, Any] = mod.sweep(
+        scheme=args.scheme,
+        values_v=args.values,
+        phases_deg=args.phases,
+        trials=args.trials,
+        controller=args.controller,
+        out_dir=Path(args.out),
+        progress=not args.quiet,
+    )
+    lines = [f"wrote {Path(args.out) / 'results.json'}"]
+    for sc in result.get("scenarios", []):
+        sp = sc.get("speed_x0_mm_s", {})
+        lines.append(
+            f"  {sc.get('scheme')} value {sc.get('value_v')} V phase {sc.get('phase_deg')} deg: "
+            f"speed at x0 {sp.get('mean', float('nan')):.3f} +- {sp.get('ci95', float('nan')):.3f}"
+            " mm/s"
+        )
+    emit(args, result, "\n".join(lines))
+    return EXIT_OK
+
+
+def cmd_sim_table1(args: argparse.Namespace) -> int:
+    mod = _sim("experiments")
+    table = mod.table1(trials=args.trials, out_dir=Path(args.out), progress=not args.quiet)
+    text = table.format()
+    if args.json:
+        data = table.as_dict() if hasattr(table, "as_dict") else {"table": text}
+        emit(args, data, text)
+    else:
+        print(text)
+    return EXIT_OK
+
+
+def cmd_flash(args: argparse.Namespace) -> int:
+    from ..flash import DEFAULT_FQBN, flash
+    from ..ports import resolve_port
+
+    port = resolve_port(args.port)
+    cmd = flash(
+        port,
+        fqbn=args.fqbn or DEFAULT_FQBN,
+        binary=Path(args.bin) if args.bin else None,
+        tool=args.tool,
+        say=lambda m: print(m, file=sys.stderr),
+    )
+    emit(args, {"port": port, "command": cmd}, f"flashed {port}")
+    return EXIT_OK
+
+
+def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser(
+        "bench",
+        parents=[common],
+        help="run the real-time virtual bench (native firmware on a pty); `bench run` a scenario",
+        description="Without a sub-command: starts the native firmware in real time on a "
+        "pseudo-terminal, prints port=<path>, and runs until Ctrl-C. Every meeso command "
+        "works against it with --port <path>.",
+    )
+    p.add_argument("--link", metavar="PATH", help="also publish the pty as this stable symlink")
+    p.add_argument(
+        "--control", metavar="SOCKET", help="JSON-lines control socket (fault injection, angle)"
+    )
+    p.add_argument("--source", default="dipole", help="field source: dipole (default) or sim")
+    p.add_argument("--seed", type=int, default=1, help="emulator noise and boot-id seed")
+    p.set_defaults(func=cmd_bench)
+    bsub = p.add_subparsers(dest="bench_cmd", metavar="{run}")
+    r = bsub.add_parser(
+        "run",
+        parents=[common],
+        help="run a scenario JSON in simulated time (as fast as possible), write trace.csv",
+    )
+    r.add_argument("scenario", metavar="SCENARIO.json")
+    r.add_argument("--out", required=True, metavar="DIR")
+    r.set_defaults(func=cmd_bench_run)
+
+    s = sub.add_parser("sim", help="simulator experiments (sweep, table1)")
+    ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1}")
+    w = ssub.add_parser(
+        "sweep", parents=[common], help="speed vs distance for a law over values/phases (Fig. 4)"
+    )
+    w.add_argument("--scheme", choices=("dc", "sine", "square"), default="dc")
+    w.add_argument("--values", type=_floats, metavar="V,V,..", help="volts (default: the paper's)")
+    w.add_argument("--phases", type=_floats, metavar="DEG,..", help="phases (sine/square)")
+    w.add_argument("--trials", type=int, default=30)
+    w.add_argument("--controller", choices=("ideal", "firmware"), default="ideal")
+    w.add_argument("--out", required=True, metavar="DIR")
+    w.set_defaults(func=cmd_sim_sweep)
+    t = ssub.add_parser(
+        "table1", parents=[common], help="the paper's Table 1 with the firmware in the loop"
+    )
+    t.add_argument("--trials", type=int, default=30)
+    t.add_argument("--out", required=True, metavar="DIR")
+    t.set_defaults(func=cmd_sim_table1)
+
+    f = sub.add_parser(
+        "flash",
+        parents=[common],
+        help="upload the firmware (arduino-cli, or bossac with --bin)",
+        description="Uploads with arduino-cli (compile first: make firmware), or with bossac "
+        "after the deliberate 1200-baud bootloader touch.",
+    )
+    f.add_argument("--fqbn", help="board id (default arduino:sam:arduino_due_x, native port)")
+    f.add_argument("--bin", metavar="FILE.bin", help="compiled firmware (for bossac)")
+    f.add_argument("--tool", choices=("auto", "arduino-cli", "bossac"), default="auto")
+    f.set_defaults(func=cmd_flash)

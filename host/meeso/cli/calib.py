@@ -1,0 +1,119 @@
+"""`calibrate sensor` and `calibrate output`."""
+
+from __future__ import annotations
+
+import argparse
+from typing import Any
+
+from ..calibrate import calibrate_output, calibrate_sensor
+from ..errors import UsageError
+from .common import EXIT_OK, Progress, connect, emit
+
+
+def _ask_volts(prompt: str) -> float:
+    while True:
+        text = input(prompt + ": ").strip()
+        try:
+            return float(text)
+        except ValueError:
+            print(f"{text!r} is not a number of volts, e.g. -1.98")
+
+
+def _measured(text: str) -> tuple[float, float]:
+    try:
+        a, b = (float(x) for x in text.split(","))
+    except ValueError:
+        raise argparse.ArgumentTypeError("expected two volts, e.g. --measured -1.98,2.03") from None
+    return a, b
+
+
+def cmd_cal_sensor(args: argparse.Namespace) -> int:
+    progress = Progress(args)
+    with connect(args) as rig:
+        result = calibrate_sensor(
+            rig,
+            duration_s=args.duration,
+            revolutions=args.revolutions,
+            magnet_sense=-1 if args.negative else 1,
+            zero_now=args.zero_now,
+            write=not args.dry_run,
+            progress=progress,
+        )
+    progress.done()
+    r = result
+    text = (
+        f"sensor calibration from {r.points} samples over {r.revolutions:.2f} revolution(s): "
+        f"RMS residual {r.residual_rms:.4f}\n"
+        f"  offset ({r.offset_x_ut:.1f}, {r.offset_y_ut:.1f}) uT\n"
+        f"  W [[{r.w_xx:.6g}, {r.w_xy:.6g}], [{r.w_yx:.6g}, {r.w_yy:.6g}]] 1/uT"
+    )
+    if r.zero_rad is not None:
+        text += f"\n  zero_rad {r.zero_rad:.4f}"
+    text += "\n  " + ("not written (--dry-run)" if args.dry_run else "written to the device")
+    emit(args, result.as_dict(), text)
+    return EXIT_OK
+
+
+def cmd_cal_output(args: argparse.Namespace) -> int:
+    if args.measured is None and args.json:
+        raise UsageError("--json needs --measured V1,V2 (no interactive prompts)")
+    progress = Progress(args)
+    points = (args.low, args.high)
+    with connect(args) as rig:
+        result = calibrate_output(
+            rig,
+            ask=None if args.measured is not None else _ask_volts,
+            measured=args.measured,
+            points_v=points,
+            progress=progress,
+        )
+    progress.done()
+    r = result
+    emit(
+        args,
+        r.as_dict(),
+        f"output calibration: code {r.code_a} -> {r.volts_a:+.4f} V, code {r.code_b} -> "
+        f"{r.volts_b:+.4f} V (written; output left OFF)",
+    )
+    return EXIT_OK
+
+
+def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser("calibrate", help="sensor ellipse fit or output two-point calibration")
+    csub = p.add_subparsers(dest="what", required=True, metavar="{sensor,output}")
+
+    s = csub.add_parser(
+        "sensor",
+        parents=[common],
+        help="fit the field ellipse over >= 1 revolution and write cal.*",
+        description="Turn the magnet steadily while this records the raw field, fits an "
+        "ellipse (offset + whitening W) and writes cal.offset_*, cal.w_*.",
+    )
+    s.add_argument("--duration", type=float, default=3.0, metavar="S", help="seconds (default 3)")
+    s.add_argument(
+        "--revolutions", type=float, metavar="N", help="stop after N turns instead of a time"
+    )
+    s.add_argument(
+        "--negative",
+        action="store_true",
+        help="the magnet turns in the negative sense (default: positive, the drive sense)",
+    )
+    s.add_argument(
+        "--zero-now",
+        action="store_true",
+        help="also set cal.zero_rad so the angle at the end reads 0 (magnet at its 0 mark)",
+    )
+    s.add_argument("--dry-run", action="store_true", help="fit and report, write nothing")
+    s.set_defaults(func=cmd_cal_sensor)
+
+    o = csub.add_parser(
+        "output",
+        parents=[common],
+        help="two-point DAC -> amplifier calibration, writes out.cal_*",
+        description="Sets two voltages under the present calibration; you measure each at the "
+        "IPMC terminals (interactively, or give --measured). Leaves the output OFF.",
+    )
+    o.add_argument("--measured", type=_measured, metavar="V1,V2", help="the two meter readings")
+    o.add_argument("--low", type=float, default=-2.0, metavar="V", help="first point (default -2)")
+    o.add_argument("--high", type=float, default=2.0, metavar="V", help="second point (default 2)")
+    o.set_defaults(func=cmd_cal_output)

@@ -1,0 +1,254 @@
+"""Device commands: ports, info, status, off, dc, sine, square, delay, params,
+get, set, clear, ping, reset."""
+
+from __future__ import annotations
+
+import argparse
+from dataclasses import asdict
+from typing import Any
+
+from ..ports import list_ports
+from ..protocol import fault_names
+from ..rig import Reply, Rig
+from .common import EXIT_OK, connect, emit
+
+
+def _reply_dict(reply: Reply) -> dict[str, Any]:
+    return {"command": reply.command, **reply.values}
+
+
+def _reply_text(reply: Reply) -> str:
+    values = " ".join(f"{k}={v}" for k, v in reply.values.items())
+    return f"ok {reply.command} {values}".rstrip()
+
+
+def cmd_ports(args: argparse.Namespace) -> int:
+    ports = list_ports()
+    if args.json:
+        emit(args, {"ports": [p.as_dict() for p in ports]}, "")
+        return EXIT_OK
+    if not ports:
+        print("no Arduino Due found (looked for USB 2341:003E/003D)")
+    for p in ports:
+        sn = f" serial={p.serial_number}" if p.serial_number else ""
+        print(f"{p.device}  {p.kind} port  {p.vid:04X}:{p.pid:04X}{sn}  {p.description}")
+    return EXIT_OK
+
+
+def _status_dict(rig: Rig) -> dict[str, Any]:
+    st = rig.status()
+    d = asdict(st)
+    d["faults_names"] = fault_names(st.faults)
+    d["latched_names"] = fault_names(st.latched)
+    return d
+
+
+def _status_text(d: dict[str, Any]) -> str:
+    faults = ",".join(d["faults_names"]) or "none"
+    latched = ",".join(d["latched_names"]) or "none"
+    return (
+        f"mode {d['mode']}  lock {d['lock']}  theta {d['theta_rad']:.4f} rad  "
+        f"freq {d['freq_hz']:.3f} Hz\n"
+        f"v_cmd {d['v_cmd_v']:+.4f} V  dac_code {d['dac_code']}\n"
+        f"faults {faults}  latched {latched}\n"
+        f"overruns {d['overruns']}  tele_drops {d['tele_drops']}  rx_drops {d['rx_drops']}  "
+        f"samples {d['samples']}  tick {d['tick']}"
+    )
+
+
+def cmd_info(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        ident = rig.identify()
+        st = _status_dict(rig)
+        port = rig.transport.port
+    data = {"port": port, **asdict(ident), "status": st}
+    text = (
+        f"port {port}: meeso fw {ident.fw} (build {ident.build}), protocol {ident.proto}, "
+        f"board {ident.board} over {ident.port}, boot id {ident.boot}\n" + _status_text(st)
+    )
+    emit(args, data, text)
+    return EXIT_OK
+
+
+def cmd_status(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        d = _status_dict(rig)
+    emit(args, d, _status_text(d))
+    return EXIT_OK
+
+
+def _run_reply(args: argparse.Namespace, fn_name: str, **kwargs: Any) -> int:
+    with connect(args) as rig:
+        reply: Reply = getattr(rig, fn_name)(**kwargs)
+    emit(args, _reply_dict(reply), _reply_text(reply))
+    return EXIT_OK
+
+
+def cmd_off(args: argparse.Namespace) -> int:
+    return _run_reply(args, "off")
+
+
+def cmd_dc(args: argparse.Namespace) -> int:
+    return _run_reply(args, "dc", voltage_v=args.voltage_v)
+
+
+def cmd_sine(args: argparse.Namespace) -> int:
+    return _run_reply(
+        args, "sine", amplitude_v=args.amplitude, phase_deg=args.phase, offset_v=args.offset
+    )
+
+
+def cmd_square(args: argparse.Namespace) -> int:
+    return _run_reply(
+        args, "square", amplitude_v=args.amplitude, phase_deg=args.phase, duty=args.duty
+    )
+
+
+def cmd_delay(args: argparse.Namespace) -> int:
+    return _run_reply(args, "delay", samples=args.samples, amplitude_v=args.amplitude)
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        table = rig.params()
+    if args.json:
+        emit(args, {"params": [asdict(p) for p in table]}, "")
+        return EXIT_OK
+    width = max((len(p.name) for p in table), default=4)
+    print(f"{'#':>2}  {'name':<{width}}  type  {'unit':<4}  {'range':<22}  value")
+    for p in table:
+        rng = f"[{p.min}, {p.max}]"
+        print(f"{p.index:>2}  {p.name:<{width}}  {p.type:<4}  {p.unit:<4}  {rng:<22}  {p.value}")
+    return EXIT_OK
+
+
+def cmd_get(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        value = rig.get(args.name)
+    emit(args, {"name": args.name, "value": value}, f"{args.name}={value}")
+    return EXIT_OK
+
+
+def cmd_set(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        applied = rig.set(args.name, args.value)
+    emit(args, {"name": args.name, "value": applied}, f"{args.name}={applied}")
+    return EXIT_OK
+
+
+def cmd_clear(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        latched = rig.clear()
+    names = fault_names(latched)
+    emit(
+        args,
+        {"latched_before": f"{latched:x}", "latched_before_names": names},
+        f"cleared latched faults: {', '.join(names) or 'none'}",
+    )
+    return EXIT_OK
+
+
+def cmd_ping(args: argparse.Namespace) -> int:
+    import time
+
+    with connect(args) as rig:
+        t0 = time.perf_counter()
+        tick = rig.ping()
+        rtt_ms = (time.perf_counter() - t0) * 1000.0
+    emit(args, {"tick": tick, "rtt_ms": rtt_ms}, f"pong: tick {tick}, round trip {rtt_ms:.2f} ms")
+    return EXIT_OK
+
+
+def cmd_reset(args: argparse.Namespace) -> int:
+    with connect(args) as rig:
+        old = rig.boot_id
+        ident = rig.reset()
+    emit(
+        args,
+        {"old_boot": old, "boot": ident.boot},
+        f"board reset: boot id {old} -> {ident.boot}",
+    )
+    return EXIT_OK
+
+
+def _value(text: str) -> int | float | str:
+    for conv in (int, float):
+        try:
+            return conv(text)
+        except ValueError:
+            pass
+    return text
+
+
+def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser("ports", parents=[common], help="list Arduino Due serial ports")
+    p.set_defaults(func=cmd_ports)
+
+    p = sub.add_parser("info", parents=[common], help="identify the board and show its status")
+    p.set_defaults(func=cmd_info)
+
+    p = sub.add_parser(
+        "status", parents=[common], help="mode, lock, angle, volts, faults and counters"
+    )
+    p.set_defaults(func=cmd_status)
+
+    p = sub.add_parser("off", parents=[common], help="output OFF: 0 V, amplifier disabled")
+    p.set_defaults(func=cmd_off)
+
+    p = sub.add_parser("dc", parents=[common], help="constant volts on the IPMC")
+    p.add_argument("voltage_v", type=float, metavar="V", help="volts, -3..3")
+    p.set_defaults(func=cmd_dc)
+
+    p = sub.add_parser(
+        "sine",
+        parents=[common],
+        help="Eq. 10: V = A sin(theta + phase) + offset on the magnet angle",
+        description="Keys left out keep their current values on the device.",
+    )
+    p.add_argument("--amplitude", type=float, metavar="V", help="amplitude_v, 0..3")
+    p.add_argument("--phase", type=float, metavar="DEG", help="phase_deg, -360..360")
+    p.add_argument("--offset", type=float, metavar="V", help="offset_v, -3..3")
+    p.set_defaults(func=cmd_sine)
+
+    p = sub.add_parser(
+        "square",
+        parents=[common],
+        help="Eq. 11: V = A while sin(theta + phase) >= 0 (duty 0.5), else 0",
+        description="Keys left out keep their current values on the device.",
+    )
+    p.add_argument("--amplitude", type=float, metavar="V", help="amplitude_v, 0..3")
+    p.add_argument("--phase", type=float, metavar="DEG", help="phase_deg, -360..360")
+    p.add_argument("--duty", type=float, help="fraction of a turn at the high level, 0..1")
+    p.set_defaults(func=cmd_square)
+
+    p = sub.add_parser(
+        "delay",
+        parents=[common],
+        help="Eq. 13: high when the sensor axis K samples ago was above its midpoint",
+    )
+    p.add_argument("--samples", type=int, metavar="K", help="delay in 1 ms samples, 1..2000")
+    p.add_argument("--amplitude", type=float, metavar="V", help="high level, 0..3")
+    p.set_defaults(func=cmd_delay)
+
+    p = sub.add_parser("params", parents=[common], help="the parameter table with current values")
+    p.set_defaults(func=cmd_params)
+
+    p = sub.add_parser("get", parents=[common], help="read one parameter")
+    p.add_argument("name", help="parameter name, e.g. sine.amplitude_v (see `meeso params`)")
+    p.set_defaults(func=cmd_get)
+
+    p = sub.add_parser(
+        "set", parents=[common], help="write one parameter; prints the value the device applied"
+    )
+    p.add_argument("name", help="parameter name (see `meeso params`)")
+    p.add_argument("value", type=_value, help="number, enum name (delay.axis y) or 0/1")
+    p.set_defaults(func=cmd_set)
+
+    p = sub.add_parser("clear", parents=[common], help="clear latched faults")
+    p.set_defaults(func=cmd_clear)
+
+    p = sub.add_parser("ping", parents=[common], help="liveness check with round-trip time")
+    p.set_defaults(func=cmd_ping)
+
+    p = sub.add_parser("reset", parents=[common], help="reboot the board (settings to defaults)")
+    p.set_defaults(func=cmd_reset)

@@ -1,0 +1,113 @@
+"""`stream` (telemetry to CSV) and `plot` (CSV to PNG)."""
+
+from __future__ import annotations
+
+import argparse
+import signal
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from ..csvlog import CsvLog
+from ..errors import UsageError
+from .common import EXIT_OK, Progress, connect, emit
+
+
+def _install_sigint(handler: Any) -> Any:
+    if threading.current_thread() is not threading.main_thread():
+        return None
+    return signal.signal(signal.SIGINT, handler)
+
+
+def _restore_sigint(old: Any) -> None:
+    if old is not None:
+        signal.signal(signal.SIGINT, old)
+
+
+def cmd_stream(args: argparse.Namespace) -> int:
+    if args.duration is not None and args.duration <= 0:
+        raise UsageError("--duration must be positive (leave it out to record until Ctrl-C)")
+    if not 0 < args.rate <= 1000:
+        raise UsageError("--rate must be in (0, 1000] Hz")
+    out = Path(args.out)
+    progress = Progress(args)
+    interrupted = False
+    with connect(args) as rig:
+        ident = rig.identify()
+        params = rig.params()
+        stream = rig.stream(args.rate, duration_s=args.duration)
+        log = CsvLog(out, identity=ident, params=params, rate_hz=stream.rate_hz, port=args.port)
+        t0 = time.monotonic()
+        next_report = t0 + 1.0
+        # Ctrl-C sets a flag instead of raising mid-row, so the log stays whole.
+        old_handler = _install_sigint(lambda *_: stream.request_stop())
+        try:
+            for frame in stream:
+                now = time.monotonic()
+                log.write(frame, now - t0)
+                if now >= next_report:
+                    next_report = now + 1.0
+                    progress(
+                        f"streaming {now - t0:5.1f} s: {log.frames} frames, {log.gaps} gaps, "
+                        f"{stream.host_drops} host drops"
+                    )
+        except KeyboardInterrupt:
+            interrupted = True  # Ctrl-C ends a recording; the file is still complete
+        finally:
+            interrupted = interrupted or stream.stop_requested
+            _restore_sigint(old_handler)
+            stream.close()
+            log.close(dropped=stream.host_drops)
+            progress.done()
+    elapsed = time.monotonic() - t0
+    data: dict[str, Any] = {
+        "out": str(out),
+        "frames": log.frames,
+        "gaps": log.gaps,
+        "dropped": log.dropped,
+        "rate_hz": stream.rate_hz,
+        "seconds": elapsed,
+        "interrupted": interrupted,
+    }
+    if args.plot:
+        from ..plot import plot_log
+
+        data["png"] = str(plot_log(out, Path(args.plot_out) if args.plot_out else None))
+    text = (
+        f"wrote {out}: {log.frames} frames in {elapsed:.1f} s at {stream.rate_hz:g} Hz, "
+        f"{log.gaps} gaps, {log.dropped} host drops"
+    )
+    if "png" in data:
+        text += f"; plot {data['png']}"
+    emit(args, data, text)
+    return EXIT_OK
+
+
+def cmd_plot(args: argparse.Namespace) -> int:
+    from ..plot import plot_log
+
+    png = plot_log(Path(args.file), Path(args.out) if args.out else None)
+    emit(args, {"png": str(png)}, f"wrote {png}")
+    return EXIT_OK
+
+
+def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
+    p = sub.add_parser(
+        "stream",
+        parents=[common],
+        help="record telemetry to a CSV file",
+        description="Records telemetry frames with host and device time; Ctrl-C stops and "
+        "leaves a complete file (header, whole rows, summary).",
+    )
+    p.add_argument("--duration", type=float, metavar="S", help="seconds (default: until Ctrl-C)")
+    p.add_argument("--rate", type=float, default=1000.0, metavar="HZ", help="frames/s (<= 1000)")
+    p.add_argument("--out", required=True, metavar="FILE.csv", help="CSV file to write")
+    p.add_argument("--plot", action="store_true", help="also write a PNG plot afterwards")
+    p.add_argument("--plot-out", metavar="PNG", help="PNG path (default: FILE.png)")
+    p.set_defaults(func=cmd_stream)
+
+    p = sub.add_parser("plot", parents=[common], help="plot a telemetry CSV to PNG")
+    p.add_argument("file", metavar="FILE.csv")
+    p.add_argument("--out", metavar="PNG", help="default: FILE.png")
+    p.set_defaults(func=cmd_plot)

@@ -1,0 +1,125 @@
+"""Every error the meeso host raises, each with a message a person can act on.
+
+The CLI maps the classes to exit codes: DeviceError -> 1, UsageError -> 2,
+ConnectionProblem (and subclasses) -> 3.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+
+class MeesoError(Exception):
+    """Base class of every meeso error."""
+
+
+class UsageError(MeesoError):
+    """The caller asked for something that cannot be done as asked."""
+
+
+class MalformedLine(MeesoError):  # noqa: N818 - reads better at call sites than MalformedLineError
+    """A line from the device could not be parsed (bad CRC, unknown tag, bad field)."""
+
+    def __init__(self, reason: str, line: str = "") -> None:
+        self.reason = reason
+        self.line = line
+        shown = line if len(line) <= 80 else line[:77] + "..."
+        super().__init__(f"malformed line from the device ({reason}): {shown!r}")
+
+
+class ConnectionProblem(MeesoError):  # noqa: N818 - a category, not one error
+    """Anything that keeps the host from talking to a board."""
+
+
+class NoBoardError(ConnectionProblem):
+    def __init__(self, detail: str = "") -> None:
+        msg = "no Arduino Due found (looked for USB 2341:003E/003D); plug it in or pass --port"
+        if detail:
+            msg += f" ({detail})"
+        super().__init__(msg)
+
+
+class SeveralBoardsError(ConnectionProblem):
+    def __init__(self, devices: Sequence[str]) -> None:
+        self.devices = list(devices)
+        listing = ", ".join(self.devices)
+        super().__init__(f"several Arduino Due boards found: {listing}; pass --port to pick one")
+
+
+class PortBusyError(ConnectionProblem):
+    def __init__(self, port: str, detail: str = "") -> None:
+        self.port = port
+        msg = (
+            f"serial port {port} is busy (another program has it open, e.g. a serial monitor "
+            "or another meeso); close that program and retry"
+        )
+        if detail:
+            msg += f" [{detail}]"
+        super().__init__(msg)
+
+
+class PortOpenError(ConnectionProblem):
+    def __init__(self, port: str, detail: str) -> None:
+        self.port = port
+        super().__init__(
+            f"cannot open serial port {port}: {detail}; check the path and your permissions "
+            "(on Linux: membership of the 'dialout' group)"
+        )
+
+
+class ConnectionLost(ConnectionProblem):
+    def __init__(self, port: str, detail: str = "") -> None:
+        self.port = port
+        msg = f"the serial port {port} went away (board unplugged or re-enumerated)"
+        if detail:
+            msg += f": {detail}"
+        super().__init__(msg + "; reconnect the board and run the command again")
+
+
+class ReplyTimeout(ConnectionProblem, TimeoutError):  # noqa: N818
+    def __init__(self, request: str, timeout_s: float, attempts: int) -> None:
+        self.request = request
+        self.timeout_s = timeout_s
+        self.attempts = attempts
+        super().__init__(
+            f"no reply to {request!r} within {timeout_s:g} s ({attempts} attempt(s)); is the "
+            "meeso firmware running on this port? (try `meeso info`, or `meeso flash`)"
+        )
+
+
+class ProtocolMismatchError(ConnectionProblem):
+    def __init__(self, device_proto: str, host_proto: int) -> None:
+        self.device_proto = device_proto
+        self.host_proto = host_proto
+        super().__init__(
+            f"the board speaks meeso protocol {device_proto}, this host speaks {host_proto}; "
+            "flash matching firmware: meeso flash"
+        )
+
+
+class DeviceError(MeesoError):
+    """The device answered with a coded error (`err <code> <NAME> <detail>`)."""
+
+    def __init__(self, code: int, name: str, detail: str, request: str = "") -> None:
+        self.code = code
+        self.name = name
+        self.detail = detail
+        self.request = request
+        hint = _HINTS.get(name, "")
+        where = f" (request {request!r})" if request else ""
+        msg = f"device refused{where}: {name} ({code}) {detail}".rstrip()
+        if hint:
+            msg += f"; {hint}"
+        super().__init__(msg)
+
+
+_HINTS = {
+    "E_UNKNOWN": "see `meeso params` for the parameter names or `meeso --help` for commands",
+    "E_ARG": "check the argument format (numbers like 2.5, enum names, 0/1 for booleans)",
+    "E_RANGE": "use a value inside the allowed range",
+    "E_BUSY": "the device was still applying the previous change; retry",
+    "E_FAULT": "a fault is active; `meeso status` shows it; fix the cause, then `meeso clear`",
+    "E_CRC": "the line was corrupted on the way; retry",
+    "E_TOOLONG": "the line exceeded 120 bytes",
+    "E_READONLY": "this parameter cannot be set",
+}

@@ -1,0 +1,90 @@
+"""Field sources for the virtual bench: what the emulated MLX90393 sees.
+
+A source has `field_at(t_s) -> (bx_ut, by_ut, bz_ut)` in the sensor's frame
+and `magnet_angle_rad(t_s)`, the true angle turned by the actuation magnet
+(positive in the drive sense), which tests compare the firmware against.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
+
+from .errors import UsageError
+
+FieldTuple = tuple[float, float, float]
+
+
+@runtime_checkable
+class FieldSource(Protocol):
+    def field_at(self, t_s: float) -> FieldTuple: ...
+
+    def magnet_angle_rad(self, t_s: float) -> float: ...
+
+
+@dataclass
+class RotatingDipole:
+    """A point dipole turning at freq_hz, the sensor in its plane of rotation.
+
+    In the plane, a dipole at angle theta gives (2k cos theta, -k sin theta)
+    along/across the line to the sensor: an ellipse with axes 2:1 traversed
+    against the magnet. The sensor's Y axis points across the line the other
+    way, so the sensor sees (2k cos theta, +k sin theta): Y minus its midpoint
+    is proportional to +sin(theta), the orientation the DELAY law's defaults
+    (delay.axis = y) assume.
+    """
+
+    freq_hz: float = 1.0
+    k_ut: float = 750.0
+    offset_ut: FieldTuple = (40.0, -25.0, 180.0)  # earth field + sensor offset
+
+    def magnet_angle_rad(self, t_s: float) -> float:
+        return 2.0 * math.pi * self.freq_hz * t_s
+
+    def field_at(self, t_s: float) -> FieldTuple:
+        theta = self.magnet_angle_rad(t_s)
+        ox, oy, oz = self.offset_ut
+        return (2.0 * self.k_ut * math.cos(theta) + ox, self.k_ut * math.sin(theta) + oy, oz)
+
+
+class CallableSource:
+    """Wraps a bare `field_at(t_s)` callable (true angle unknown: NaN)."""
+
+    def __init__(self, fn: Callable[[float], FieldTuple]) -> None:
+        self._fn = fn
+
+    def field_at(self, t_s: float) -> FieldTuple:
+        bx, by, bz = self._fn(t_s)
+        return (float(bx), float(by), float(bz))
+
+    def magnet_angle_rad(self, t_s: float) -> float:
+        return math.nan
+
+
+def as_source(obj: FieldSource | Callable[[float], FieldTuple] | None) -> FieldSource:
+    if obj is None:
+        return RotatingDipole()
+    if isinstance(obj, FieldSource):
+        return obj
+    if callable(obj):
+        return CallableSource(obj)
+    raise UsageError(f"{obj!r} is not a field source (needs field_at(t_s))")
+
+
+def load_source(name: str) -> FieldSource:
+    """`dipole` (built in) or `sim` (meeso_sim.bench_model, the simulator's geometry)."""
+    if name == "dipole":
+        return RotatingDipole()
+    if name == "sim":
+        try:
+            from meeso_sim import bench_model  # type: ignore[import-not-found]
+        except ImportError as exc:
+            raise UsageError(f"the simulator's bench model is not available ({exc})") from exc
+        for attr in ("BenchModel", "default_model", "default"):
+            factory = getattr(bench_model, attr, None)
+            if factory is not None:
+                return as_source(factory())
+        return as_source(bench_model)  # a module with field_at/magnet_angle_rad
+    raise UsageError(f"unknown field source {name!r}; use 'dipole' or 'sim'")

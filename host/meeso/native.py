@@ -1,0 +1,304 @@
+"""ctypes binding of the native firmware (firmware/native/meeso_native.h).
+
+One NativeFirmware = one virtual Arduino Due running the unmodified portable
+core on a simulated 1 ms clock. Used by the virtual bench (vbench), the
+simulator (meeso_sim) and the hil_tests. The library is found through
+MEESO_NATIVE_LIB, else <repo>/build/native/libmeeso_native.so.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import ctypes
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import numpy.typing as npt
+
+from .errors import MeesoError
+
+ABI_VERSION = 1
+LIB_ENV = "MEESO_NATIVE_LIB"
+_REPO = Path(__file__).resolve().parents[2]
+DEFAULT_LIB = _REPO / "build" / "native" / "libmeeso_native.so"
+
+FAULTS = {
+    "nak": 1,
+    "stuck_bus": 2,
+    "stale": 3,
+    "wrong_id": 4,
+    "sensor_reset": 5,
+    "unplug": 6,
+}
+MODE_NAMES = ("off", "dc", "sine", "square", "delay")
+
+
+class NativeLibraryError(MeesoError):
+    pass
+
+
+class _State(ctypes.Structure):
+    _fields_ = (
+        ("tick", ctypes.c_uint32),
+        ("t_us", ctypes.c_uint64),
+        ("theta_rad", ctypes.c_float),
+        ("freq_hz", ctypes.c_float),
+        ("lock", ctypes.c_int32),
+        ("mode", ctypes.c_int32),
+        ("faults_active", ctypes.c_uint32),
+        ("faults_latched", ctypes.c_uint32),
+        ("overruns", ctypes.c_uint32),
+        ("tele_drops", ctypes.c_uint32),
+        ("rx_drops", ctypes.c_uint32),
+        ("sensor_samples", ctypes.c_uint32),
+        ("v_cmd_v", ctypes.c_float),
+        ("dac_code", ctypes.c_uint16),
+        ("bx_ut", ctypes.c_float),
+        ("by_ut", ctypes.c_float),
+    )
+
+
+@dataclass(frozen=True)
+class NativeState:
+    tick: int
+    t_us: int
+    theta_rad: float
+    freq_hz: float
+    lock: int
+    mode: int
+    faults_active: int
+    faults_latched: int
+    overruns: int
+    tele_drops: int
+    rx_drops: int
+    sensor_samples: int
+    v_cmd_v: float
+    dac_code: int
+    bx_ut: float
+    by_ut: float
+
+    @property
+    def mode_name(self) -> str:
+        return MODE_NAMES[self.mode] if 0 <= self.mode < len(MODE_NAMES) else str(self.mode)
+
+
+def library_path() -> Path:
+    env = os.environ.get(LIB_ENV)
+    if env:
+        path = Path(env)
+        if not path.is_file():
+            raise NativeLibraryError(f"{LIB_ENV}={env} does not name a file")
+        return path
+    if DEFAULT_LIB.is_file():
+        return DEFAULT_LIB
+    raise NativeLibraryError(
+        f"the native firmware library was not found at {DEFAULT_LIB}; build it with `make native`"
+        f" (or point {LIB_ENV} at a libmeeso_native.so)"
+    )
+
+
+_lib: ctypes.CDLL | None = None
+_lib_path: Path | None = None
+
+
+def _declare(lib: ctypes.CDLL) -> None:
+    p = ctypes.c_void_p
+    u8p = ctypes.POINTER(ctypes.c_uint8)
+    sigs: dict[str, tuple[object, list[object]]] = {
+        "meeso_native_abi_version": (ctypes.c_uint32, []),
+        "meeso_native_create": (p, [ctypes.c_uint64]),
+        "meeso_native_destroy": (None, [p]),
+        "meeso_native_reset": (None, [p]),
+        "meeso_native_set_field_ut": (None, [p, ctypes.c_float, ctypes.c_float, ctypes.c_float]),
+        "meeso_native_set_noise_ut": (None, [p, ctypes.c_float]),
+        "meeso_native_step": (None, [p, ctypes.c_uint32]),
+        "meeso_native_service": (None, [p]),
+        "meeso_native_run": (
+            None,
+            [
+                p,
+                ctypes.c_uint32,
+                ctypes.POINTER(ctypes.c_float),
+                ctypes.POINTER(ctypes.c_uint16),
+                ctypes.POINTER(ctypes.c_float),
+            ],
+        ),
+        "meeso_native_dac_code": (ctypes.c_uint16, [p]),
+        "meeso_native_v_cmd": (ctypes.c_float, [p]),
+        "meeso_native_v_out": (ctypes.c_float, [p]),
+        "meeso_native_rx_write": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
+        "meeso_native_tx_read": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
+        "meeso_native_set_link": (None, [p, ctypes.c_uint32, ctypes.c_int]),
+        "meeso_native_inject_fault": (None, [p, ctypes.c_int, ctypes.c_int]),
+        "meeso_native_get_state": (None, [p, ctypes.POINTER(_State)]),
+    }
+    for name, (restype, argtypes) in sigs.items():
+        fn = getattr(lib, name)
+        fn.restype = restype
+        fn.argtypes = argtypes
+
+
+def load_library(path: Path | None = None) -> ctypes.CDLL:
+    global _lib, _lib_path
+    target = path or library_path()
+    if _lib is not None and _lib_path == target:
+        return _lib
+    try:
+        lib = ctypes.CDLL(str(target))
+    except OSError as exc:
+        raise NativeLibraryError(
+            f"cannot load {target}: {exc}; rebuild with `make native`"
+        ) from exc
+    try:
+        _declare(lib)
+    except AttributeError as exc:
+        raise NativeLibraryError(
+            f"{target} lacks a symbol of meeso_native.h ({exc}); rebuild with `make native`"
+        ) from exc
+    version = lib.meeso_native_abi_version()
+    if version != ABI_VERSION:
+        raise NativeLibraryError(
+            f"{target} has C ABI version {version}, this host needs {ABI_VERSION}; "
+            "rebuild with `make native`"
+        )
+    _lib, _lib_path = lib, target
+    return lib
+
+
+def _f32(a: npt.ArrayLike, shape_last: int | None = None) -> npt.NDArray[np.float32]:
+    arr = np.ascontiguousarray(a, dtype=np.float32)
+    if shape_last is not None and (arr.ndim != 2 or arr.shape[1] != shape_last):
+        raise ValueError(f"field_ut must have shape (n, {shape_last}), got {arr.shape}")
+    return arr
+
+
+class NativeFirmware:
+    """One virtual Due. Not thread-safe: drive it from one thread."""
+
+    def __init__(self, seed: int = 1, *, lib_path: Path | None = None) -> None:
+        self._lib = load_library(lib_path)
+        handle = self._lib.meeso_native_create(ctypes.c_uint64(seed & 0xFFFFFFFFFFFFFFFF))
+        if not handle:
+            raise NativeLibraryError("meeso_native_create returned NULL")
+        self._h: int | None = handle
+        self._rxbuf = (ctypes.c_uint8 * 4096)()
+        self.seed = seed
+
+    @property
+    def handle(self) -> int:
+        if self._h is None:
+            raise NativeLibraryError("this NativeFirmware was destroyed")
+        return self._h
+
+    def destroy(self) -> None:
+        if self._h is not None:
+            self._lib.meeso_native_destroy(self._h)
+            self._h = None
+
+    close = destroy
+
+    def __enter__(self) -> NativeFirmware:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.destroy()
+
+    def __del__(self) -> None:
+        with contextlib.suppress(Exception):
+            self.destroy()
+
+    # ---------------------------------------------------------------- time ---
+    def step(self, n: int = 1) -> None:
+        self._lib.meeso_native_step(self.handle, n)
+
+    def service(self) -> None:
+        self._lib.meeso_native_service(self.handle)
+
+    def run(
+        self, field_ut: npt.ArrayLike, *, want_dac: bool = True, want_v_cmd: bool = True
+    ) -> tuple[npt.NDArray[np.uint16] | None, npt.NDArray[np.float32] | None]:
+        """One tick per row of field_ut (n x 3, uT); returns (dac_code[n], v_cmd_v[n])."""
+        field = _f32(field_ut, 3)
+        n = field.shape[0]
+        dac = np.empty(n, dtype=np.uint16) if want_dac else None
+        vcmd = np.empty(n, dtype=np.float32) if want_v_cmd else None
+        self._lib.meeso_native_run(
+            self.handle,
+            n,
+            field.ctypes.data_as(ctypes.POINTER(ctypes.c_float)),
+            dac.ctypes.data_as(ctypes.POINTER(ctypes.c_uint16)) if dac is not None else None,
+            vcmd.ctypes.data_as(ctypes.POINTER(ctypes.c_float)) if vcmd is not None else None,
+        )
+        return dac, vcmd
+
+    # ------------------------------------------------------------- physics ---
+    def set_field_ut(self, bx_ut: float, by_ut: float, bz_ut: float) -> None:
+        self._lib.meeso_native_set_field_ut(self.handle, bx_ut, by_ut, bz_ut)
+
+    def set_noise_ut(self, rms_ut: float) -> None:
+        self._lib.meeso_native_set_noise_ut(self.handle, rms_ut)
+
+    def inject_fault(self, fault: int | str, active: bool = True) -> None:
+        code = FAULTS[fault] if isinstance(fault, str) else int(fault)
+        if code not in FAULTS.values():
+            raise ValueError(f"unknown fault {fault!r}; one of {', '.join(FAULTS)}")
+        self._lib.meeso_native_inject_fault(self.handle, code, 1 if active else 0)
+
+    def reset(self) -> None:
+        self._lib.meeso_native_reset(self.handle)
+
+    def set_link(self, bytes_per_tick: int, host_reading: bool = True) -> None:
+        self._lib.meeso_native_set_link(self.handle, bytes_per_tick, 1 if host_reading else 0)
+
+    # ---------------------------------------------------------------- link ---
+    def rx_write(self, data: bytes) -> int:
+        """Host -> device; returns how many bytes the device accepted."""
+        if not data:
+            return 0
+        buf = (ctypes.c_uint8 * len(data)).from_buffer_copy(data)
+        return int(self._lib.meeso_native_rx_write(self.handle, buf, len(data)))
+
+    def tx_read(self, cap: int = 4096) -> bytes:
+        """Device -> host bytes waiting (up to cap)."""
+        if cap > len(self._rxbuf):
+            self._rxbuf = (ctypes.c_uint8 * cap)()
+        n = int(self._lib.meeso_native_tx_read(self.handle, self._rxbuf, cap))
+        return bytes(self._rxbuf[:n]) if n else b""
+
+    # --------------------------------------------------------------- state ---
+    def dac_code(self) -> int:
+        return int(self._lib.meeso_native_dac_code(self.handle))
+
+    def v_cmd(self) -> float:
+        return float(self._lib.meeso_native_v_cmd(self.handle))
+
+    def v_out(self) -> float:
+        return float(self._lib.meeso_native_v_out(self.handle))
+
+    def get_state(self) -> NativeState:
+        st = _State()
+        self._lib.meeso_native_get_state(self.handle, ctypes.byref(st))
+        return NativeState(**{name: getattr(st, name) for name, _ in _State._fields_})
+
+    # ------------------------------------------------------ conveniences ---
+    def command(self, line: str, *, max_ticks: int = 50) -> str:
+        """Send one protocol line and return the first reply line (test helper;
+        advances simulated time until the reply appears)."""
+        data = line.encode("ascii")
+        if not data.endswith(b"\n"):
+            data += b"\n"
+        sent = 0
+        out = b""
+        for _ in range(max_ticks):
+            if sent < len(data):
+                sent += self.rx_write(data[sent:])
+            self.service()
+            out += self.tx_read()
+            for raw in out.split(b"\n")[:-1]:  # complete lines only
+                text = raw.decode("ascii", "replace").strip()
+                if text.startswith(("ok", "err", "@")):
+                    return text
+            self.step(1)
+        raise NativeLibraryError(f"no reply to {line!r} within {max_ticks} ticks")

@@ -1,0 +1,283 @@
+"""The meeso wire protocol, version 1 (docs/protocol.md): pure functions, no I/O.
+
+Requests are `@id body*CRC\\n`; device lines end in `*CRC\\r\\n` and are replies
+(`ok ...` / `err ...`, optionally prefixed `@id `), telemetry (`T ...`) or
+events (`! ...`). Every parse failure raises MalformedLine and nothing else.
+"""
+
+from __future__ import annotations
+
+import binascii
+import math
+from dataclasses import dataclass, field
+
+from .errors import MalformedLine, UsageError
+
+PROTO_VERSION = 1
+MAX_LINE_BYTES = 120  # device limit on a line, terminator excluded
+MAX_ID_CHARS = 8
+
+FAULT_NAMES: dict[int, str] = {
+    0x01: "sensor_nak",
+    0x02: "sensor_timeout",
+    0x04: "sensor_stale",
+    0x08: "sensor_wrong_id",
+    0x10: "sensor_error",
+    0x20: "host_timeout",
+    0x40: "tick_overrun",
+}
+LOCK_NAMES = ("none", "acquiring", "locked")
+MODES = ("off", "dc", "sine", "square", "delay")
+ERROR_NAMES: dict[int, str] = {
+    1: "E_UNKNOWN",
+    2: "E_ARG",
+    3: "E_RANGE",
+    4: "E_BUSY",
+    5: "E_FAULT",
+    6: "E_CRC",
+    7: "E_TOOLONG",
+    8: "E_READONLY",
+}
+E_BUSY = 4
+
+
+def crc16(data: bytes) -> int:
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no xor-out)."""
+    return binascii.crc_hqx(data, 0xFFFF)
+
+
+def with_crc(content: str) -> str:
+    return f"{content}*{crc16(content.encode('ascii')):04X}"
+
+
+def _is_id(req_id: str) -> bool:
+    return 1 <= len(req_id) <= MAX_ID_CHARS and req_id.isascii() and req_id.isalnum()
+
+
+def build_request(body: str, req_id: str | None = None) -> bytes:
+    """One request line, `@id body*CRC\\n`, ready for the wire."""
+    if not body or not body.isascii() or not body.isprintable() or "*" in body or "@" in body:
+        raise UsageError(f"cannot send {body!r}: requests are printable ASCII without '*' or '@'")
+    content = body if req_id is None else f"@{req_id} {body}"
+    if req_id is not None and not _is_id(req_id):
+        raise UsageError(f"request id {req_id!r} must be 1..8 letters or digits")
+    line = with_crc(content)
+    if len(line) > MAX_LINE_BYTES:
+        raise UsageError(
+            f"request {body!r} is {len(line)} bytes with id and CRC; the device takes at most "
+            f"{MAX_LINE_BYTES}"
+        )
+    return (line + "\n").encode("ascii")
+
+
+def fault_names(bits: int) -> list[str]:
+    names = [name for bit, name in FAULT_NAMES.items() if bits & bit]
+    unknown = bits & ~sum(FAULT_NAMES)
+    if unknown:
+        names.append(f"unknown_0x{unknown:x}")
+    return names
+
+
+@dataclass(frozen=True)
+class Reply:
+    """`[@id ]ok <command> [words] [key=value ...]` with values as sent (strings)."""
+
+    req_id: str | None
+    command: str
+    values: dict[str, str] = field(default_factory=dict)
+    words: tuple[str, ...] = ()
+
+    def text(self, key: str) -> str:
+        try:
+            return self.values[key]
+        except KeyError:
+            raise MalformedLine(f"reply to {self.command!r} lacks {key}=", self.command) from None
+
+    def get_float(self, key: str) -> float:
+        return _to_float(self.text(key), key)
+
+    def get_int(self, key: str) -> int:
+        return _to_int(self.text(key), key)
+
+    def get_hex(self, key: str) -> int:
+        return _to_hex(self.text(key), key)
+
+
+@dataclass(frozen=True)
+class ErrorReply:
+    """`[@id ]err <code> <NAME> <detail>`."""
+
+    req_id: str | None
+    code: int
+    name: str
+    detail: str
+
+
+@dataclass(frozen=True)
+class TelemetryFrame:
+    seq: int
+    tick: int
+    bx_ut: float
+    by_ut: float
+    theta_rad: float
+    freq_hz: float
+    lock: int
+    v_cmd_v: float
+    dac_code: int
+    faults: int
+    tick_us: int
+
+
+@dataclass(frozen=True)
+class Event:
+    """`! <kind> key=value ...` (boot banner, fault raised/cleared)."""
+
+    kind: str
+    values: dict[str, str] = field(default_factory=dict)
+
+
+Line = Reply | ErrorReply | TelemetryFrame | Event
+
+TELEMETRY_FIELDS = (
+    "seq",
+    "tick",
+    "bx_ut",
+    "by_ut",
+    "theta_rad",
+    "freq_hz",
+    "lock",
+    "v_cmd_v",
+    "dac_code",
+    "faults",
+    "tick_us",
+)
+
+
+def _to_float(text: str, what: str) -> float:
+    # float() also takes "1_0", "nan" and "infinity"; the device never sends them.
+    if "_" in text:
+        raise MalformedLine(f"{what} is not a number", text)
+    try:
+        value = float(text)
+    except ValueError:
+        raise MalformedLine(f"{what} is not a number", text) from None
+    if not math.isfinite(value):
+        raise MalformedLine(f"{what} is not finite", text)
+    return value
+
+
+def _to_int(text: str, what: str) -> int:
+    if not text or not (text.isdigit() or (text[0] == "-" and text[1:].isdigit())):
+        raise MalformedLine(f"{what} is not an integer", text)
+    if not text.isascii():
+        raise MalformedLine(f"{what} is not an integer", text)
+    return int(text)
+
+
+def _to_hex(text: str, what: str) -> int:
+    digits = text[2:] if text[:2] in ("0x", "0X") else text
+    if not digits or not digits.isascii() or any(c not in "0123456789abcdefABCDEF" for c in digits):
+        raise MalformedLine(f"{what} is not hexadecimal", text)
+    return int(digits, 16)
+
+
+def strip_crc(line: str, *, require_crc: bool = True) -> str:
+    """The content of a line (terminator and `*CRC` removed), after checking the CRC."""
+    line = line.rstrip("\r\n")
+    star = line.rfind("*")
+    if star < 0:
+        if require_crc:
+            raise MalformedLine("no *crc", line)
+        return line
+    content, crc_text = line[:star], line[star + 1 :]
+    if len(crc_text) != 4:
+        raise MalformedLine("crc is not 4 hex digits", line)
+    expected = _to_hex(crc_text, "crc")
+    actual = crc16(content.encode("ascii"))
+    if expected != actual:
+        raise MalformedLine(f"crc mismatch: line says {crc_text}, content gives {actual:04X}", line)
+    return content
+
+
+def parse_kv(words: list[str]) -> tuple[tuple[str, ...], dict[str, str]]:
+    """Split `a b k=v k2=v2` into positional words and a key->value dict."""
+    positional: list[str] = []
+    values: dict[str, str] = {}
+    for word in words:
+        key, sep, value = word.partition("=")
+        if sep and key:
+            values[key] = value
+        else:
+            positional.append(word)
+    return tuple(positional), values
+
+
+def parse_telemetry(content: str) -> TelemetryFrame:
+    parts = content.split()
+    if len(parts) != 12 or parts[0] != "T":
+        raise MalformedLine(f"telemetry needs 11 fields, got {len(parts) - 1}", content)
+    lock = _to_int(parts[7], "lock")
+    if lock not in (0, 1, 2):
+        raise MalformedLine("lock is not 0, 1 or 2", content)
+    return TelemetryFrame(
+        seq=_to_int(parts[1], "seq"),
+        tick=_to_int(parts[2], "tick"),
+        bx_ut=_to_float(parts[3], "bx_ut"),
+        by_ut=_to_float(parts[4], "by_ut"),
+        theta_rad=_to_float(parts[5], "theta_rad"),
+        freq_hz=_to_float(parts[6], "freq_hz"),
+        lock=lock,
+        v_cmd_v=_to_float(parts[8], "v_cmd_v"),
+        dac_code=_to_int(parts[9], "dac_code"),
+        faults=_to_hex(parts[10], "faults"),
+        tick_us=_to_int(parts[11], "tick_us"),
+    )
+
+
+def _parse_reply(req_id: str | None, words: list[str], content: str) -> Reply | ErrorReply:
+    tag = words[0]
+    if tag == "ok":
+        if len(words) < 2:
+            raise MalformedLine("ok without a command", content)
+        positional, values = parse_kv(words[2:])
+        return Reply(req_id=req_id, command=words[1], values=values, words=positional)
+    if tag == "err":
+        if len(words) < 3:
+            raise MalformedLine("err without code and name", content)
+        code = _to_int(words[1], "error code")
+        return ErrorReply(req_id=req_id, code=code, name=words[2], detail=" ".join(words[3:]))
+    raise MalformedLine(f"unknown reply tag {tag!r}", content)
+
+
+def parse_line(raw: bytes | str, *, require_crc: bool = True) -> Line:
+    """Parse one device line; raises MalformedLine (only) when it is not valid."""
+    if isinstance(raw, bytes):
+        try:
+            line = raw.decode("ascii")
+        except UnicodeDecodeError:
+            raise MalformedLine("not ASCII", raw.decode("ascii", "replace")) from None
+    else:
+        line = raw
+    if not line.isascii():
+        raise MalformedLine("not ASCII", line)
+    content = strip_crc(line, require_crc=require_crc)
+    words = content.split()
+    if not words:
+        raise MalformedLine("empty line", line)
+    head = words[0]
+    if head == "T":
+        return parse_telemetry(content)
+    if head == "!":
+        if len(words) < 2:
+            raise MalformedLine("event without a kind", content)
+        _, values = parse_kv(words[2:])
+        return Event(kind=words[1], values=values)
+    req_id: str | None = None
+    if head.startswith("@"):
+        req_id = head[1:]
+        if not _is_id(req_id):
+            raise MalformedLine("bad request id", content)
+        words = words[1:]
+        if not words:
+            raise MalformedLine("id without a reply", content)
+    return _parse_reply(req_id, words, content)

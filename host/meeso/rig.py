@@ -1,0 +1,466 @@
+"""`Rig`: the typed API over one connected meeso board.
+
+Every request carries an `@id` and a CRC; E_BUSY and timeouts are retried with
+a fresh id (all commands are idempotent). The rig remembers the device's boot
+id: a `! boot` banner or an `id` reply with another boot id means the board
+reset, which is counted, reported to a callback, and with `reapply=True`
+answered by re-sending every parameter and mode this host had set, in order.
+"""
+
+from __future__ import annotations
+
+import itertools
+import logging
+import queue
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass
+from types import TracebackType
+
+from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout
+from .protocol import (
+    E_BUSY,
+    PROTO_VERSION,
+    ErrorReply,
+    Event,
+    Reply,
+    TelemetryFrame,
+    build_request,
+)
+from .transport import Transport
+
+log = logging.getLogger(__name__)
+
+ResetCallback = Callable[["Rig", str | None, str], None]
+Value = int | float | str
+
+
+@dataclass(frozen=True)
+class Identity:
+    proto: int
+    fw: str
+    build: str
+    boot: str
+    board: str
+    port: str
+
+
+@dataclass(frozen=True)
+class Status:
+    mode: str
+    lock: str
+    theta_rad: float
+    freq_hz: float
+    v_cmd_v: float
+    dac_code: int
+    faults: int
+    latched: int
+    overruns: int
+    tele_drops: int
+    rx_drops: int
+    samples: int
+    tick: int
+
+
+@dataclass(frozen=True)
+class ParamInfo:
+    index: int
+    name: str
+    type: str  # f, i, b, e
+    unit: str
+    min: str
+    max: str
+    value: str
+
+
+def parse_value(text: str) -> Value:
+    """Device value text -> int, float or (enum) name."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def format_value(value: Value | bool) -> str:
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, float):
+        # 8 significant digits covers a float's ~7.2 without binary noise.
+        text = f"{value:.8g}"
+        return "0" if text == "-0" else text
+    return str(value)
+
+
+class TelemetryStream:
+    """Iterator of TelemetryFrames; stops the device's stream when closed."""
+
+    def __init__(self, rig: Rig, rate_hz: float, duration_s: float | None) -> None:
+        self._rig = rig
+        self._duration_s = duration_s
+        self.frames = 0
+        self.gaps = 0  # frames the device counted in seq but we never saw
+        self.seq_restarts = 0  # seq went backwards: the device reset mid-stream
+        self._last_seq: int | None = None
+        self._closed = False
+        self.stop_requested = False
+        tr = rig.transport
+        while True:  # frames from an earlier stream are not this stream's
+            try:
+                tr.telemetry.get_nowait()
+            except queue.Empty:
+                break
+        self._drops_at_start = tr.host_drops
+        tr.telemetry_enabled.set()
+        reply = rig._command(f"stream {format_value(rate_hz)}", record=("stream", None))
+        self.rate_hz = reply.get_float("rate_hz")
+        self.started_s = time.monotonic()
+
+    @property
+    def host_drops(self) -> int:
+        return self._rig.transport.host_drops - self._drops_at_start
+
+    def __iter__(self) -> Iterator[TelemetryFrame]:
+        return self
+
+    def __next__(self) -> TelemetryFrame:
+        tr = self._rig.transport
+        while not self._closed and not self.stop_requested:
+            if self._duration_s is not None:
+                left = self.started_s + self._duration_s - time.monotonic()
+                if left <= 0:
+                    break
+                wait = min(0.2, left)
+            else:
+                wait = 0.2
+            try:
+                frame = tr.telemetry.get(timeout=wait)
+            except queue.Empty:
+                if tr.lost is not None:
+                    raise tr.lost from None
+                continue
+            if self._last_seq is not None:
+                step = frame.seq - self._last_seq
+                if step > 1:
+                    self.gaps += step - 1
+                elif step <= 0:
+                    self.seq_restarts += 1
+            self._last_seq = frame.seq
+            self.frames += 1
+            return frame
+        self.close()
+        raise StopIteration
+
+    def request_stop(self) -> None:
+        """End the iteration at the next frame (safe from a signal handler)."""
+        self.stop_requested = True
+
+    def close(self) -> None:
+        if self._closed:
+            return
+        self._closed = True
+        tr = self._rig.transport
+        tr.telemetry_enabled.clear()
+        if tr.lost is None:
+            try:
+                self._rig._command("stream 0", record=("stream", None))
+            except Exception as exc:  # closing must not mask the reason we stopped
+                log.warning("could not stop the telemetry stream: %s", exc)
+
+    def __enter__(self) -> TelemetryStream:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.close()
+
+
+class Rig:
+    def __init__(
+        self,
+        transport: Transport,
+        *,
+        timeout_s: float = 1.0,
+        retries: int = 2,
+        reapply: bool = False,
+        on_reset: ResetCallback | None = None,
+    ) -> None:
+        self.transport = transport
+        self.timeout_s = timeout_s
+        self.retries = retries
+        self.reapply = reapply
+        self.on_reset = on_reset
+        self.device_resets = 0
+        self.boot_id: str | None = None
+        self.identity: Identity | None = None
+        self.reapply_errors: list[str] = []
+        self.events: queue.SimpleQueue[Event] = queue.SimpleQueue()
+        self._ids = itertools.count(1)
+        self._history: dict[str, str] = {}  # key -> request body, in the order last set
+        self._history_lock = threading.Lock()
+        self._boot_seen = threading.Condition()
+        self._reapplying = threading.Lock()
+        transport.event_callbacks.append(self._on_event)
+
+    # ------------------------------------------------------------ plumbing ---
+    def request(
+        self, body: str, *, timeout_s: float | None = None, retries: int | None = None
+    ) -> Reply:
+        """Send one command; its `ok` reply, or DeviceError / ReplyTimeout."""
+        timeout = self.timeout_s if timeout_s is None else timeout_s
+        attempts_left = 1 + (self.retries if retries is None else retries)
+        attempts = 0
+        busy_left = 200
+        while attempts_left > 0:
+            req_id = format(next(self._ids) % 10**8, "d")
+            box = self.transport.expect(req_id)
+            try:
+                self.transport.write(build_request(body, req_id))
+                reply = self.transport.wait(box, timeout)
+            finally:
+                self.transport.forget(req_id)
+            if reply is None:
+                attempts += 1
+                attempts_left -= 1
+                continue
+            if isinstance(reply, ErrorReply):
+                if reply.code == E_BUSY and busy_left > 0:
+                    busy_left -= 1
+                    time.sleep(0.002)
+                    continue
+                raise DeviceError(reply.code, reply.name, reply.detail, body)
+            return reply
+        raise ReplyTimeout(body, timeout, attempts)
+
+    def _command(self, body: str, record: tuple[str, str | None] | None = None) -> Reply:
+        reply = self.request(body)
+        if record is not None:
+            key, replay = record
+            if key == "stream":
+                rate = reply.values.get("rate_hz", "0")
+                replay = None if rate in ("0", "0.0") else f"stream {rate}"
+            self._remember(key, replay)
+        return reply
+
+    def _remember(self, key: str, body: str | None) -> None:
+        with self._history_lock:
+            self._history.pop(key, None)
+            if body is not None:
+                self._history[key] = body
+
+    def _remember_mode_reply(self, mode: str, reply: Reply) -> None:
+        for key, value in reply.values.items():
+            name = f"{mode}.{key}"
+            self._remember(name, f"set {name} {value}")
+        if mode == "dc":
+            self._remember("mode", f"dc {reply.values.get('voltage_v', '0')}")
+        else:
+            self._remember("mode", mode)
+
+    @property
+    def history(self) -> list[str]:
+        """What reapply would send, in order."""
+        with self._history_lock:
+            return list(self._history.values())
+
+    # ------------------------------------------------------- reset handling ---
+    def _on_event(self, event: Event) -> None:
+        self.events.put(event)
+        if event.kind == "boot":
+            self._saw_boot(event.values.get("boot", ""), "banner")
+
+    def _saw_boot(self, boot: str, how: str) -> None:
+        with self._boot_seen:
+            old = self.boot_id
+            if boot == old or not boot:
+                return
+            self.boot_id = boot
+            self._boot_seen.notify_all()
+        if old is None:
+            return
+        self.device_resets += 1
+        log.warning("device reset detected (%s): boot id %s -> %s", how, old, boot)
+        if self.on_reset is not None:
+            try:
+                self.on_reset(self, old, boot)
+            except Exception:
+                log.exception("on_reset callback failed")
+        if self.reapply and self._history:
+            # Never from the reader thread: it must keep routing our replies.
+            threading.Thread(target=self._reapply, name="meeso-reapply", daemon=True).start()
+
+    def _reapply(self) -> None:
+        with self._reapplying:
+            for body in self.history:
+                try:
+                    self.request(body)
+                except (DeviceError, ReplyTimeout, MalformedLine) as exc:
+                    self.reapply_errors.append(f"{body}: {exc}")
+                    log.warning("reapply of %r failed: %s", body, exc)
+                except Exception as exc:
+                    self.reapply_errors.append(f"{body}: {exc}")
+                    return
+
+    def wait_reapplied(self, timeout_s: float = 5.0) -> bool:
+        """Block until a running reapply has finished (True) or timeout."""
+        got = self._reapplying.acquire(timeout=timeout_s)
+        if got:
+            self._reapplying.release()
+        return got
+
+    # ----------------------------------------------------------- commands ---
+    def identify(self) -> Identity:
+        reply = self.request("id")
+        proto = reply.values.get("proto", "?")
+        if proto != str(PROTO_VERSION):
+            raise ProtocolMismatchError(proto, PROTO_VERSION)
+        ident = Identity(
+            proto=PROTO_VERSION,
+            fw=reply.values.get("fw", "?"),
+            build=reply.values.get("build", "?"),
+            boot=reply.text("boot"),
+            board=reply.values.get("board", "?"),
+            port=reply.values.get("port", "?"),
+        )
+        self.identity = ident
+        self._saw_boot(ident.boot, "id reply")
+        return ident
+
+    def status(self) -> Status:
+        r = self.request("status")
+        return Status(
+            mode=r.text("mode"),
+            lock=r.text("lock"),
+            theta_rad=r.get_float("theta_rad"),
+            freq_hz=r.get_float("freq_hz"),
+            v_cmd_v=r.get_float("v_cmd_v"),
+            dac_code=r.get_int("dac_code"),
+            faults=r.get_hex("faults"),
+            latched=r.get_hex("latched"),
+            overruns=r.get_int("overruns"),
+            tele_drops=r.get_int("tele_drops"),
+            rx_drops=r.get_int("rx_drops"),
+            samples=r.get_int("samples"),
+            tick=r.get_int("tick"),
+        )
+
+    def off(self) -> Reply:
+        reply = self.request("off")
+        self._remember("mode", "off")
+        return reply
+
+    def dc(self, voltage_v: float) -> Reply:
+        reply = self.request(f"dc {format_value(float(voltage_v))}")
+        self._remember_mode_reply("dc", reply)
+        return reply
+
+    def _mode(self, mode: str, args: dict[str, float | int | None]) -> Reply:
+        words = [mode] + [f"{k}={format_value(v)}" for k, v in args.items() if v is not None]
+        reply = self.request(" ".join(words))
+        self._remember_mode_reply(mode, reply)
+        return reply
+
+    def sine(
+        self,
+        amplitude_v: float | None = None,
+        phase_deg: float | None = None,
+        offset_v: float | None = None,
+    ) -> Reply:
+        return self._mode(
+            "sine", {"amplitude_v": amplitude_v, "phase_deg": phase_deg, "offset_v": offset_v}
+        )
+
+    def square(
+        self,
+        amplitude_v: float | None = None,
+        phase_deg: float | None = None,
+        duty: float | None = None,
+    ) -> Reply:
+        return self._mode(
+            "square", {"amplitude_v": amplitude_v, "phase_deg": phase_deg, "duty": duty}
+        )
+
+    def delay(self, samples: int | None = None, amplitude_v: float | None = None) -> Reply:
+        return self._mode("delay", {"samples": samples, "amplitude_v": amplitude_v})
+
+    def params(self) -> list[ParamInfo]:
+        count = self.request("params").get_int("count")
+        out = []
+        for i in range(count):
+            r = self.request(f"param {i}")
+            out.append(
+                ParamInfo(
+                    index=r.get_int("index"),
+                    name=r.text("name"),
+                    type=r.text("type"),
+                    unit=r.text("unit"),
+                    min=r.text("min"),
+                    max=r.text("max"),
+                    value=r.text("value"),
+                )
+            )
+        return out
+
+    def get(self, name: str) -> Value:
+        return parse_value(self.request(f"get {name}").text(name))
+
+    def set(self, name: str, value: Value | bool) -> Value:
+        """Set one parameter; returns the value the device applied (after quantisation)."""
+        reply = self.request(f"set {name} {format_value(value)}")
+        applied = reply.text(name)
+        if name == "mode":
+            self._remember("mode", f"set mode {applied}")
+        elif name == "tele.rate_hz":
+            self._remember("stream", None if applied == "0" else f"set {name} {applied}")
+        else:
+            self._remember(name, f"set {name} {applied}")
+        return parse_value(applied)
+
+    def stream(self, rate_hz: float, duration_s: float | None = None) -> TelemetryStream:
+        """Telemetry frames at rate_hz (the device may apply less: see `.rate_hz`)."""
+        return TelemetryStream(self, rate_hz, duration_s)
+
+    def clear(self) -> int:
+        return self.request("clear").get_hex("latched")
+
+    def ping(self) -> int:
+        return self.request("ping").get_int("tick")
+
+    def help(self) -> list[str]:
+        return list(self.request("help").words)
+
+    def reset(self, timeout_s: float = 5.0) -> Identity:
+        """Reboot the board and wait until it answers again. Settings go back to defaults
+        (this host forgets what it had set, so nothing is re-applied)."""
+        with self._history_lock:
+            self._history.clear()
+        old = self.boot_id
+        self.request("reset", retries=0)
+        deadline = time.monotonic() + timeout_s
+        with self._boot_seen:
+            while self.boot_id == old and time.monotonic() < deadline:
+                self._boot_seen.wait(timeout=0.1)
+        while True:
+            try:
+                return self.identify()
+            except ReplyTimeout:
+                if time.monotonic() > deadline:
+                    raise
+
+    # ----------------------------------------------------------- lifetime ---
+    def close(self) -> None:
+        self.transport.close()
+
+    def __enter__(self) -> Rig:
+        return self
+
+    def __exit__(
+        self,
+        exc_type: type[BaseException] | None,
+        exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self.close()

@@ -1,0 +1,205 @@
+"""Serial transport: one background reader that splits lines and routes them.
+
+Replies go to whoever waits for their `@id`; telemetry goes to a bounded queue
+(overflow is counted, never blocks the reader); events go to callbacks. The
+port is opened through pyserial's `serial_for_url`, so a device path, a pty,
+`socket://host:port` and `loop://` all work.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import errno
+import logging
+import queue
+import threading
+from collections.abc import Callable
+
+import serial
+
+from .errors import ConnectionLost, MalformedLine, PortBusyError, PortOpenError, UsageError
+from .protocol import ErrorReply, Event, Line, Reply, TelemetryFrame, parse_line
+
+log = logging.getLogger(__name__)
+
+DEFAULT_BAUD = 115200  # ignored by the Due's native port; the programming port runs at it
+FORBIDDEN_BAUD = 1200  # opening a Due at 1200 baud erases its flash
+
+EventCallback = Callable[[Event], None]
+ReplyCallback = Callable[[Reply | ErrorReply], None]
+
+
+def open_serial(
+    port: str, *, baudrate: int = DEFAULT_BAUD, exclusive: bool = True
+) -> serial.Serial:
+    if baudrate == FORBIDDEN_BAUD:
+        raise UsageError("1200 baud erases an Arduino Due; only `meeso flash` uses it, on purpose")
+    try:
+        ser = serial.serial_for_url(
+            port, baudrate=baudrate, timeout=0.05, write_timeout=2.0, do_not_open=True
+        )
+        if exclusive and hasattr(ser, "exclusive"):
+            with contextlib.suppress(ValueError, AttributeError):
+                ser.exclusive = True
+        ser.open()
+    except serial.SerialException as exc:
+        text = str(exc)
+        if "lock" in text.lower() or getattr(exc, "errno", None) in (errno.EBUSY, errno.EAGAIN):
+            raise PortBusyError(port, text) from exc
+        raise PortOpenError(port, text) from exc
+    except (OSError, ValueError) as exc:
+        raise PortOpenError(port, str(exc)) from exc
+    return ser
+
+
+class Transport:
+    """Owns the serial port and the reader thread."""
+
+    def __init__(
+        self,
+        port: str,
+        *,
+        baudrate: int = DEFAULT_BAUD,
+        exclusive: bool = True,
+        telemetry_capacity: int = 50_000,
+        ser: serial.SerialBase | None = None,
+    ) -> None:
+        self.port = port
+        self._ser = (
+            ser if ser is not None else open_serial(port, baudrate=baudrate, exclusive=exclusive)
+        )
+        with contextlib.suppress(Exception):
+            self._ser.reset_input_buffer()  # stale bytes from before we opened
+        self._write_lock = threading.Lock()
+        self._pending: dict[str, queue.SimpleQueue[Reply | ErrorReply | None]] = {}
+        self._pending_lock = threading.Lock()
+        self.telemetry: queue.Queue[TelemetryFrame] = queue.Queue(maxsize=telemetry_capacity)
+        self.telemetry_enabled = threading.Event()
+        self.host_drops = 0  # frames lost because the telemetry queue was full
+        self.malformed = 0
+        self.last_malformed: MalformedLine | None = None
+        self.event_callbacks: list[EventCallback] = []
+        self.stray_reply_callbacks: list[ReplyCallback] = []
+        self.lost: ConnectionLost | None = None
+        self._closing = threading.Event()
+        self._thread = threading.Thread(
+            target=self._reader, name=f"meeso-reader {port}", daemon=True
+        )
+        self._thread.start()
+
+    # ----------------------------------------------------------- writing ---
+    def write(self, data: bytes) -> None:
+        if self.lost is not None:
+            raise self.lost
+        try:
+            with self._write_lock:
+                self._ser.write(data)
+                self._ser.flush()
+        except (serial.SerialException, OSError) as exc:
+            self._mark_lost(str(exc))
+            assert self.lost is not None
+            raise self.lost from exc
+
+    def expect(self, req_id: str) -> queue.SimpleQueue[Reply | ErrorReply | None]:
+        """Register interest in the reply with this id (before sending the request)."""
+        box: queue.SimpleQueue[Reply | ErrorReply | None] = queue.SimpleQueue()
+        with self._pending_lock:
+            self._pending[req_id] = box
+        return box
+
+    def forget(self, req_id: str) -> None:
+        with self._pending_lock:
+            self._pending.pop(req_id, None)
+
+    def wait(
+        self, box: queue.SimpleQueue[Reply | ErrorReply | None], timeout_s: float
+    ) -> Reply | ErrorReply | None:
+        """The reply, or None on timeout; raises ConnectionLost if the port vanished."""
+        try:
+            reply = box.get(timeout=timeout_s)
+        except queue.Empty:
+            reply = None
+        if reply is None and self.lost is not None:
+            raise self.lost
+        return reply
+
+    # ----------------------------------------------------------- reading ---
+    def _reader(self) -> None:
+        buf = b""
+        while not self._closing.is_set():
+            try:
+                chunk = self._ser.read(self._ser.in_waiting or 1)
+            except (serial.SerialException, OSError, TypeError, AttributeError) as exc:
+                # TypeError/AttributeError: pyserial's own failure mode when the
+                # fd is closed under it during shutdown.
+                if not self._closing.is_set():
+                    self._mark_lost(str(exc))
+                return
+            if not chunk:
+                continue
+            buf += chunk
+            if b"\n" not in chunk and b"\r" not in chunk:
+                if len(buf) > 4096:  # no terminator in sight: garbage, drop it
+                    buf = b""
+                continue
+            lines = buf.replace(b"\r\n", b"\n").replace(b"\r", b"\n").split(b"\n")
+            buf = lines.pop()
+            for raw in lines:
+                if raw:
+                    self._dispatch(raw)
+
+    def _dispatch(self, raw: bytes) -> None:
+        try:
+            line: Line = parse_line(raw)
+        except MalformedLine as exc:
+            self.malformed += 1
+            self.last_malformed = exc
+            log.debug("%s", exc)
+            return
+        if isinstance(line, TelemetryFrame):
+            if self.telemetry_enabled.is_set():
+                try:
+                    self.telemetry.put_nowait(line)
+                except queue.Full:
+                    self.host_drops += 1
+            return
+        if isinstance(line, Event):
+            for cb in list(self.event_callbacks):
+                try:
+                    cb(line)
+                except Exception:  # a callback must never kill the reader
+                    log.exception("event callback failed")
+            return
+        box = None
+        if line.req_id is not None:
+            with self._pending_lock:
+                box = self._pending.pop(line.req_id, None)
+        if box is not None:
+            box.put(line)
+            return
+        for rcb in list(self.stray_reply_callbacks):
+            try:
+                rcb(line)
+            except Exception:
+                log.exception("reply callback failed")
+
+    def _mark_lost(self, detail: str) -> None:
+        if self.lost is None:
+            self.lost = ConnectionLost(self.port, detail)
+        with self._pending_lock:
+            boxes = list(self._pending.values())
+            self._pending.clear()
+        for box in boxes:
+            box.put(None)
+
+    # ------------------------------------------------------------ closing ---
+    def close(self) -> None:
+        self._closing.set()
+        if self._thread.is_alive() and threading.current_thread() is not self._thread:
+            self._thread.join(timeout=1.0)
+        with contextlib.suppress(Exception):
+            self._ser.close()
+
+    @property
+    def alive(self) -> bool:
+        return self.lost is None and not self._closing.is_set()
