@@ -33,6 +33,9 @@ class Board {
   virtual uint32_t boot_id() = 0;
   // Asks the board to reset the MCU at the next safe point (protocol `reset`).
   virtual void request_reset() = 0;
+  // Which host link this is, as `id` reports it: "usb" (the Due's native
+  // port), "uart" (the programming port) or "pipe" (native builds).
+  virtual const char* port_name() { return "pipe"; }
 
  protected:
   ~Board() {}

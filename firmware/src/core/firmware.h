@@ -19,40 +19,121 @@
 
 #include "board.h"
 #include "config.h"
+#include "firmware_types.h"
+// The composition holds the parts by value (no heap). They include
+// firmware_types.h, never this header, so there is no include cycle.
+#include "line_reader.h"
+#include "mlx90393_driver.h"
+#include "output_stage.h"
+#include "phase_tracker.h"
+#include "protocol.h"
+#include "supervisor.h"
+#include "telemetry.h"
+#include "voltage_laws.h"
 
 namespace meeso {
 
-// Fault bits, reported in telemetry (`faults`) and status. One name each,
-// shared with the protocol docs and the host.
-enum FaultBits : uint32_t {
-  kFaultSensorNak = 1u << 0,      // sensor did not acknowledge (absent/unplugged)
-  kFaultSensorTimeout = 1u << 1,  // bus transaction timed out (stuck bus)
-  kFaultSensorStale = 1u << 2,    // no fresh sample within sup.stale_limit_ms
-  kFaultSensorWrongId = 1u << 3,  // the device at the address is not an MLX90393 as configured
-  kFaultSensorError = 1u << 4,    // status ERROR bit persisted
-  kFaultHostTimeout = 1u << 5,    // host silent longer than sup.host_timeout_ms
-  kFaultTickOverrun = 1u << 6,    // a tick did not finish before the next edge
-};
-static const uint32_t kSensorFaultMask = kFaultSensorNak | kFaultSensorTimeout |
-                                         kFaultSensorStale | kFaultSensorWrongId |
-                                         kFaultSensorError;
+class Firmware : private CommandTarget {
+ public:
+  static const uint32_t kTickUs = 1000;
+  static const uint32_t kRxBufferBytes = 256;  // power of two
 
-enum class LockState : uint8_t { kNone = 0, kAcquiring = 1, kLocked = 2 };
+  explicit Firmware(Board& board);
 
-// A snapshot of one tick, as telemetry carries it (see docs/protocol.md).
-struct TickSnapshot {
-  uint32_t seq;          // telemetry frame number (counts dropped frames too)
-  uint32_t tick;         // device tick count since boot
-  float bx_ut;           // latest sensor X field
-  float by_ut;           // latest sensor Y field
-  float theta_rad;       // estimated magnet angle at the DAC edge, [0, 2pi)
-  float freq_hz;         // estimated magnet frequency, signed by rotation sense
-  uint8_t lock;          // LockState
-  uint8_t mode;          // Mode
-  float v_cmd_v;         // commanded volts for the next edge, after every clamp
-  uint16_t dac_code;     // DAC code for the next edge
-  uint32_t faults;       // active FaultBits
-  uint32_t tick_us;      // compute time of the previous tick (board-measured)
+  // Boot: mode OFF, the 0 V code for the first edge, amplifier line off, the
+  // boot banner queued for the link.
+  void begin();
+  // Hard real-time, once per tick (see the top of this file).
+  void tick();
+  // Background: at most one command line per call, telemetry, events.
+  void service();
+  // A byte from the host; false when the RX buffer is full (the byte is lost and counted).
+  bool rx_push(uint8_t byte);
+
+  uint16_t next_dac_code() const { return next_code_; }
+  float v_cmd_v() const { return v_cmd_v_; }
+  float v_out_for(uint16_t code) const { return output_.volts_for(code); }
+
+  // Read-only state (the tick's view).
+  float theta_rad() const { return theta_edge_rad_; }
+  float freq_hz() const { return tracker_.freq_hz(); }
+  LockState lock() const { return tracker_.lock(); }
+  uint32_t faults_active() const { return supervisor_.active(); }
+  uint32_t faults_latched() const { return supervisor_.latched(); }
+  uint32_t overruns() const { return supervisor_.overruns(); }
+  uint32_t tele_drops() const { return telemetry_.drops(); }
+  uint32_t tele_frames() const { return telemetry_.generated(); }
+  uint32_t rx_drops() const { return rx_drops_; }
+  uint32_t samples() const { return driver_.samples(); }
+  uint32_t ticks() const { return tick_count_; }
+  float bx_ut() const { return last_.bx_ut; }
+  float by_ut() const { return last_.by_ut; }
+  bool amp_enabled() const { return amp_on_; }
+  const Config& config() const { return cfg_; }
+  bool change_waiting() const { return mailbox_full_; }
+  const Mlx90393Driver& driver() const { return driver_; }
+  const PhaseTracker& tracker() const { return tracker_; }
+
+ private:
+  // CommandTarget (used by the protocol in service()).
+  const Config& accepted_config() const;
+  bool change_pending() const { return mailbox_full_; }
+  void post_change(const Config& cfg, bool clear_latched);
+  void status(StatusView* out) const;
+  uint32_t boot_id() const { return boot_id_; }
+  const char* port_name() const { return port_name_; }
+  uint32_t link_bytes_per_s() const { return board_.link_bytes_per_s(); }
+  void reset_after_reply() { reset_after_tx_ = true; }
+
+  void adopt_(const Config& next, bool clear_latched);
+  bool flush_tx_();          // true when nothing is left to send
+  bool queue_line_();        // hands line_ to the link or keeps it pending
+  void queue_event_();       // boot banner / fault events into line_
+  void handle_rx_();
+
+  Board& board_;
+  Mlx90393Driver driver_;
+  PhaseTracker tracker_;
+  VoltageLaws laws_;
+  OutputStage output_;
+  Supervisor supervisor_;
+  TelemetryQueue telemetry_;
+  LineReader reader_;
+
+  Config cfg_;       // the tick's configuration
+  Config accepted_;  // service's view: cfg_ plus the change it posted
+  Config mailbox_;
+  volatile bool mailbox_full_;
+  volatile bool mailbox_clear_;
+  volatile uint32_t forced_off_;  // tick -> service: host timeout switched the mode OFF
+  uint32_t forced_off_seen_;
+  volatile uint32_t host_seen_;   // service -> tick: a valid line arrived
+  uint32_t host_seen_ack_;
+  uint64_t last_host_us_;
+
+  FieldSample last_;
+  bool have_sample_;
+  uint16_t next_code_;
+  float v_cmd_v_;
+  float theta_edge_rad_;
+  bool amp_on_;
+  uint32_t tick_count_;
+  uint16_t tele_countdown_;
+  volatile uint32_t faults_for_events_;
+
+  uint8_t rx_[kRxBufferBytes];
+  volatile uint32_t rx_head_;
+  volatile uint32_t rx_tail_;
+  volatile uint32_t rx_drops_;
+
+  char line_[kMaxReplyLen + 1];  // the line being sent (reply, event or frame)
+  uint32_t line_len_;
+  uint32_t line_sent_;
+  bool banner_pending_;
+  uint32_t reported_faults_;
+  bool reset_after_tx_;
+  uint32_t boot_id_;
+  const char* port_name_;
 };
 
 }  // namespace meeso

@@ -14,7 +14,7 @@
 // residual; samples stopping for kSampleTimeoutUs (sensor fault) or a
 // persistently large residual drops the lock.
 //
-// Cost per sample ~18 float ops and a few compares, no divide (the 1/period
+// Cost per sample ~21 float ops and a few compares, no divide (the 1/period
 // for the rate gain is refreshed in on_tick on a tick without a sample).
 #ifndef MEESO_CORE_PHASE_TRACKER_H
 #define MEESO_CORE_PHASE_TRACKER_H
@@ -41,6 +41,8 @@ class PhaseTracker {
   void on_tick(uint64_t now_us);
   // Theta at t_us (near now), [0, 2pi). 0 before the first sample.
   float predict_rad(uint64_t t_us) const;
+  // Signed rotation frequency, averaged over ~0.25 s (the filter's own rate,
+  // used for prediction, is omega_rad_per_s()).
   float freq_hz() const;
   LockState lock() const { return lock_; }
 
@@ -64,6 +66,7 @@ class PhaseTracker {
   uint64_t t_ref_us_;      // time of theta_ref_
   float theta_ref_rad_;    // [0, 2pi)
   float omega_rad_per_us_;
+  float omega_avg_rad_per_us_;  // reported rate
   float period_us_;        // smoothed sample interval
   float inv_period_us_;    // 1 / period_us_
   float res_mean_;         // smoothed residual (bias detector)

@@ -1,0 +1,90 @@
+#include "native_board.h"
+
+namespace meeso {
+
+namespace {
+// splitmix64 finaliser: boot ids that look random but follow from the seed.
+uint32_t mix_boot_id(uint64_t seed, uint32_t boot) {
+  uint64_t z = seed + 0x9E3779B97F4A7C15ull * (static_cast<uint64_t>(boot) + 1u);
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  z ^= z >> 31;
+  return static_cast<uint32_t>(z >> 32);
+}
+}  // namespace
+
+NativeBoard::NativeBoard(uint64_t seed)
+    : bus_(&clock_),
+      sensor_(seed),
+      seed_(seed),
+      boots_(0),
+      boot_id_(mix_boot_id(seed, 0)),
+      bytes_per_tick_(0),
+      budget_(0),
+      host_reading_(true),
+      amp_on_(false),
+      amp_changes_(0),
+      reset_requested_(false) {
+  bus_.attach(Mlx90393Emul::kDefaultAddress, &sensor_);
+}
+
+uint32_t NativeBoard::tx_write(const uint8_t* data, uint32_t len) {
+  const uint32_t n = device_fifo_.write(data, len);
+  move_bytes();
+  return n;
+}
+
+uint32_t NativeBoard::link_bytes_per_s() {
+  return bytes_per_tick_ == 0 ? kUnlimitedBytesPerS : bytes_per_tick_ * 1000u;
+}
+
+void NativeBoard::set_amp_enable(bool on) {
+  if (on != amp_on_) ++amp_changes_;
+  amp_on_ = on;
+}
+
+void NativeBoard::set_link(uint32_t bytes_per_tick, bool host_reading) {
+  bytes_per_tick_ = bytes_per_tick;
+  host_reading_ = host_reading;
+  budget_ = bytes_per_tick;
+  move_bytes();
+}
+
+void NativeBoard::begin_tick() { budget_ = bytes_per_tick_; }
+
+void NativeBoard::move_bytes() {
+  if (!host_reading_) return;
+  uint32_t n = device_fifo_.size();
+  if (n > host_pipe_.space()) n = host_pipe_.space();
+  if (bytes_per_tick_ != 0 && n > budget_) n = budget_;
+  uint8_t chunk[128];
+  while (n > 0) {
+    const uint32_t k = n > sizeof chunk ? static_cast<uint32_t>(sizeof chunk) : n;
+    device_fifo_.read(chunk, k);
+    host_pipe_.write(chunk, k);
+    n -= k;
+    if (bytes_per_tick_ != 0) budget_ -= k;
+  }
+}
+
+size_t NativeBoard::host_read(uint8_t* buf, size_t cap) {
+  const uint32_t n = host_pipe_.read(buf, cap > kHostPipeBytes ? kHostPipeBytes : static_cast<uint32_t>(cap));
+  move_bytes();  // room in the pipe lets the stalled FIFO drain
+  return n;
+}
+
+bool NativeBoard::take_reset_request() {
+  const bool r = reset_requested_;
+  reset_requested_ = false;
+  return r;
+}
+
+void NativeBoard::new_boot() {
+  ++boots_;
+  boot_id_ = mix_boot_id(seed_, boots_);
+  device_fifo_.clear();
+  amp_on_ = false;
+  reset_requested_ = false;
+}
+
+}  // namespace meeso

@@ -1,0 +1,108 @@
+// The Board of native builds (tests, the C ABI, the QEMU scenario runner): a
+// simulated clock, the emulated I2C bus with the MLX90393 emulator attached,
+// and a two-stage TX model standing in for the USB link:
+//
+//   firmware --tx_write--> device FIFO --link (bytes per tick)--> host pipe --host_read-->
+//
+// The device FIFO is the Due's serial buffer: tx_space() is its free room, so
+// when the link is slow or the host stops reading it fills and the firmware
+// drops telemetry, exactly as on the board. No heap: fixed arrays only.
+#ifndef MEESO_NATIVE_NATIVE_BOARD_H
+#define MEESO_NATIVE_NATIVE_BOARD_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+#include "board.h"
+#include "i2c_emul_bus.h"
+#include "mlx90393_emul.h"
+#include "sim_clock.h"
+
+namespace meeso {
+
+// A fixed-capacity byte ring.
+template <uint32_t N>
+class ByteRing {
+ public:
+  ByteRing() : head_(0), tail_(0) {}
+  uint32_t size() const { return head_ - tail_; }
+  uint32_t space() const { return N - size(); }
+  void clear() { head_ = tail_ = 0; }
+  uint32_t write(const uint8_t* p, uint32_t n) {
+    if (n > space()) n = space();
+    for (uint32_t i = 0; i < n; ++i) buf_[(head_ + i) % N] = p[i];
+    head_ += n;
+    return n;
+  }
+  uint32_t read(uint8_t* p, uint32_t n) {
+    if (n > size()) n = size();
+    for (uint32_t i = 0; i < n; ++i) p[i] = buf_[(tail_ + i) % N];
+    tail_ += n;
+    return n;
+  }
+
+ private:
+  uint8_t buf_[N];
+  uint32_t head_;
+  uint32_t tail_;
+};
+
+class NativeBoard : public Board {
+ public:
+  static const uint32_t kDeviceFifoBytes = 512;   // about the Due's serial buffering
+  static const uint32_t kHostPipeBytes = 65536;   // what an OS tty buffer holds
+  static const uint32_t kUnlimitedBytesPerS = 10000000u;
+
+  explicit NativeBoard(uint64_t seed = 1);
+
+  // Board
+  uint64_t now_us() { return clock_.now_us(); }
+  I2cBus& sensor_bus() { return bus_; }
+  uint32_t tx_space() { return device_fifo_.space(); }
+  uint32_t tx_write(const uint8_t* data, uint32_t len);
+  uint32_t link_bytes_per_s();
+  void set_amp_enable(bool on);
+  uint32_t last_tick_us() { return 0; }  // no cycle counter here
+  uint32_t boot_id() { return boot_id_; }
+  void request_reset() { reset_requested_ = true; }
+  const char* port_name() { return "pipe"; }
+
+  // Native side.
+  SimClock& clock() { return clock_; }
+  const SimClock& clock() const { return clock_; }
+  I2cEmulBus& bus() { return bus_; }
+  Mlx90393Emul& sensor() { return sensor_; }
+  // bytes_per_tick 0 = unlimited; host_reading false = the link stalls.
+  void set_link(uint32_t bytes_per_tick, bool host_reading);
+  void begin_tick();  // a new tick's link budget
+  void move_bytes();  // device FIFO -> host pipe, as far as the link allows
+  size_t host_read(uint8_t* buf, size_t cap);
+  uint32_t host_pending() const { return host_pipe_.size(); }
+  uint32_t device_pending() const { return device_fifo_.size(); }
+  bool amp_enable() const { return amp_on_; }
+  uint32_t amp_changes() const { return amp_changes_; }
+  bool take_reset_request();
+  // A device reset: a new boot id; what sat in the device FIFO is lost.
+  void new_boot();
+  uint32_t boots() const { return boots_; }
+
+ private:
+  SimClock clock_;
+  I2cEmulBus bus_;
+  Mlx90393Emul sensor_;
+  ByteRing<kDeviceFifoBytes> device_fifo_;
+  ByteRing<kHostPipeBytes> host_pipe_;
+  uint64_t seed_;
+  uint32_t boots_;
+  uint32_t boot_id_;
+  uint32_t bytes_per_tick_;
+  uint32_t budget_;
+  bool host_reading_;
+  bool amp_on_;
+  uint32_t amp_changes_;
+  bool reset_requested_;
+};
+
+}  // namespace meeso
+
+#endif  // MEESO_NATIVE_NATIVE_BOARD_H

@@ -1,0 +1,57 @@
+#include "virtual_due.h"
+
+namespace meeso {
+
+VirtualDue::VirtualDue(uint64_t seed) : board_(seed), fw_(board_), dac_code_(0), resets_(0) {
+  // The DAC holds the boot (0 V) code before the first edge, as the Due's
+  // setup() writes it before starting the tick.
+  dac_code_ = fw_.next_dac_code();
+}
+
+void VirtualDue::after_service_() {
+  board_.move_bytes();
+  if (board_.take_reset_request()) reset();
+}
+
+void VirtualDue::step() {
+  board_.clock().advance_us(Firmware::kTickUs);
+  board_.begin_tick();
+  dac_code_ = fw_.next_dac_code();  // the edge
+  fw_.tick();
+  fw_.service();
+  after_service_();
+}
+
+void VirtualDue::step(uint32_t n) {
+  for (uint32_t i = 0; i < n; ++i) step();
+}
+
+void VirtualDue::service() {
+  fw_.service();
+  after_service_();
+}
+
+void VirtualDue::reset() {
+  ++resets_;
+  board_.new_boot();
+  fw_.begin();
+  dac_code_ = fw_.next_dac_code();
+}
+
+void VirtualDue::set_field_ut(float bx_ut, float by_ut, float bz_ut) {
+  board_.sensor().set_field_ut(now_us(), bx_ut, by_ut, bz_ut);
+}
+
+size_t VirtualDue::rx_write(const uint8_t* data, size_t n) {
+  // Every byte is offered, as the USB peripheral would: a refused byte is lost
+  // and counted in rx_drops, the same as on the board.
+  size_t accepted = 0;
+  for (size_t i = 0; i < n; ++i) {
+    if (fw_.rx_push(data[i])) ++accepted;
+  }
+  return accepted;
+}
+
+size_t VirtualDue::tx_read(uint8_t* buf, size_t cap) { return board_.host_read(buf, cap); }
+
+}  // namespace meeso

@@ -1,0 +1,69 @@
+#include "telemetry.h"
+
+namespace meeso {
+
+namespace {
+// Orders the ring slot's data before the index that publishes it: the tick is
+// an ISR on the Due and may interrupt service() at any instruction.
+inline void compiler_fence() { __atomic_signal_fence(__ATOMIC_SEQ_CST); }
+}  // namespace
+
+void TelemetryQueue::reset() {
+  head_ = 0;
+  tail_ = 0;
+  seq_ = 0;
+  queue_drops_ = 0;
+  link_drops_ = 0;
+}
+
+void TelemetryQueue::push(const TickSnapshot& s) {
+  const uint32_t seq = seq_;
+  seq_ = seq + 1u;
+  const uint32_t head = head_;
+  if (head - tail_ >= kDepth) {
+    queue_drops_ = queue_drops_ + 1u;
+    return;
+  }
+  TickSnapshot& slot = ring_[head & (kDepth - 1u)];
+  slot = s;
+  slot.seq = seq;
+  compiler_fence();
+  head_ = head + 1u;
+}
+
+bool TelemetryQueue::pop(TickSnapshot* out) {
+  const uint32_t tail = tail_;
+  if (tail == head_) return false;
+  compiler_fence();
+  *out = ring_[tail & (kDepth - 1u)];
+  compiler_fence();
+  tail_ = tail + 1u;
+  return true;
+}
+
+void format_telemetry(const TickSnapshot& s, TextWriter& w) {
+  w.put("T ");
+  w.put_u32(s.seq);
+  w.put(' ');
+  w.put_u32(s.tick);
+  w.put(' ');
+  w.put_fixed(s.bx_ut, 1);
+  w.put(' ');
+  w.put_fixed(s.by_ut, 1);
+  w.put(' ');
+  w.put_fixed(s.theta_rad, 4);
+  w.put(' ');
+  w.put_fixed(s.freq_hz, 3);
+  w.put(' ');
+  w.put_u32(s.lock);
+  w.put(' ');
+  w.put_fixed(s.v_cmd_v, 4);
+  w.put(' ');
+  w.put_u32(s.dac_code);
+  w.put(' ');
+  w.put_hex(s.faults, 1);
+  w.put(' ');
+  w.put_u32(s.tick_us);
+}
+
+}  // namespace meeso

@@ -1,0 +1,23 @@
+// Identity reported by `id` and the boot banner.
+#ifndef MEESO_CORE_VERSION_H
+#define MEESO_CORE_VERSION_H
+
+namespace meeso {
+
+static const unsigned kProtocolVersion = 1;  // bump on any incompatible wire change (docs/protocol.md)
+static const char kFirmwareVersion[] = "0.1.0";
+
+}  // namespace meeso
+
+// The git hash of the source tree, injected by the build (CMake, the Makefile's
+// arduino-cli line); a build without it says so rather than inventing one.
+#ifndef MEESO_BUILD_ID
+#define MEESO_BUILD_ID "unknown"
+#endif
+
+// Board name in `id` / the banner; the Due sketch defines "due".
+#ifndef MEESO_BOARD_NAME
+#define MEESO_BOARD_NAME "native"
+#endif
+
+#endif  // MEESO_CORE_VERSION_H
