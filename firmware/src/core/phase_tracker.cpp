@@ -35,6 +35,7 @@ const float kUnlockAbsRad = 0.35f;
 // smoothed mean at 2 deg noise, reached within ~10 samples of a 1 Hz step.
 const float kBiasRad = 0.03f;
 const float kSmooth = 1.0f / 16.0f;
+const float kRateSmooth = 1.0f / 128.0f;
 // Elapsed times beyond this are clamped before the float conversion (they only
 // occur once samples have stopped).
 const int64_t kMaxExtrapolateUs = 2000000;
@@ -59,6 +60,7 @@ void PhaseTracker::reset() {
   t_ref_us_ = 0;
   theta_ref_rad_ = 0.0f;
   omega_rad_per_us_ = 0.0f;
+  omega_avg_rad_per_us_ = 0.0f;
   period_us_ = 0.0f;
   inv_period_us_ = 0.0f;
   res_mean_ = 0.0f;
@@ -72,6 +74,7 @@ void PhaseTracker::start_(float theta, uint64_t t_us) {
   t_ref_us_ = t_us;
   theta_ref_rad_ = theta;
   omega_rad_per_us_ = 0.0f;
+  omega_avg_rad_per_us_ = 0.0f;
   period_us_ = 0.0f;
   inv_period_us_ = 0.0f;
   res_mean_ = 0.0f;
@@ -104,6 +107,11 @@ void PhaseTracker::on_sample(float theta_meas_rad, uint64_t t_us) {
   omega_rad_per_us_ += kBeta[n_] * inv_period_us_ * r;
   t_ref_us_ = t_us;
   if (n_ < kMemorySamples) ++n_;
+  if (n_ == 2) omega_avg_rad_per_us_ = omega_rad_per_us_;  // start from the two-point rate
+
+  // The reported rate: the filter's rate is noisy at steady state (~0.01 Hz
+  // RMS at 2 deg noise); telemetry and status get it averaged further.
+  omega_avg_rad_per_us_ += (omega_rad_per_us_ - omega_avg_rad_per_us_) * kRateSmooth;
 
   res_mean_ += (r - res_mean_) * kSmooth;
   float ar = r < 0.0f ? -r : r;
@@ -147,7 +155,7 @@ float PhaseTracker::predict_rad(uint64_t t_us) const {
 
 float PhaseTracker::freq_hz() const {
   // rad/us -> Hz: 1e6 / (2 pi).
-  return omega_rad_per_us_ * (1e6f * kInvTwoPi);
+  return omega_avg_rad_per_us_ * (1e6f * kInvTwoPi);
 }
 
 }  // namespace meeso
