@@ -1,0 +1,92 @@
+#include "i2c_emul_bus.h"
+
+#include "mlx90393_regs.h"
+
+namespace meeso {
+
+I2cEmulBus::I2cEmulBus(const SimClock* clock)
+    : clock_(clock),
+      manual_now_ns_(0),
+      bus_free_ns_(0),
+      last_start_ns_(0),
+      nak_all_(false),
+      stuck_(false),
+      transfers_(0),
+      naks_(0),
+      timeouts_(0) {
+  for (uint8_t i = 0; i < kMaxTargets; ++i) {
+    slots_[i].addr = 0;
+    slots_[i].target = nullptr;
+  }
+}
+
+bool I2cEmulBus::attach(uint8_t addr7, I2cTarget* target) {
+  if (target == nullptr || addr7 > 0x7F || find(addr7) != nullptr) return false;
+  for (uint8_t i = 0; i < kMaxTargets; ++i) {
+    if (slots_[i].target == nullptr) {
+      slots_[i].addr = addr7;
+      slots_[i].target = target;
+      return true;
+    }
+  }
+  return false;
+}
+
+void I2cEmulBus::detach(uint8_t addr7) {
+  for (uint8_t i = 0; i < kMaxTargets; ++i) {
+    if (slots_[i].target != nullptr && slots_[i].addr == addr7) slots_[i].target = nullptr;
+  }
+}
+
+I2cTarget* I2cEmulBus::find(uint8_t addr7) const {
+  for (uint8_t i = 0; i < kMaxTargets; ++i) {
+    if (slots_[i].target != nullptr && slots_[i].addr == addr7) return slots_[i].target;
+  }
+  return nullptr;
+}
+
+void I2cEmulBus::sync_us(uint64_t t_us) { manual_now_ns_ = t_us * 1000u; }
+
+I2cStatus I2cEmulBus::transfer(uint8_t addr7, const uint8_t* tx, uint8_t tx_len, uint8_t* rx,
+                               uint8_t rx_len) {
+  ++transfers_;
+  const uint64_t now_ns = clock_ != nullptr ? clock_->now_us() * 1000u : manual_now_ns_;
+  const uint64_t start = now_ns > bus_free_ns_ ? now_ns : bus_free_ns_;
+  last_start_ns_ = start;
+  if (stuck_) {
+    // SDA held low: the master gives up after about the transaction's own
+    // length (a bounded timeout, so the caller's tick is not stretched).
+    bus_free_ns_ = start + mlx::i2c_transfer_ns(tx_len, rx_len);
+    ++timeouts_;
+    return I2cStatus::kTimeout;
+  }
+  // An address NAK ends the transaction after the address byte.
+  const uint64_t nak_ns = mlx::kI2cStartNs + mlx::kI2cByteNs + mlx::kI2cStopNs;
+  I2cTarget* target = nak_all_ ? nullptr : find(addr7);
+  if (target == nullptr) {
+    bus_free_ns_ = start + nak_ns;
+    ++naks_;
+    return I2cStatus::kNak;
+  }
+  uint64_t t = start;
+  if (tx_len > 0 || rx_len == 0) {
+    if (!target->on_write(tx, tx_len, t + mlx::i2c_command_received_ns(tx_len))) {
+      bus_free_ns_ = t + nak_ns;
+      ++naks_;
+      return I2cStatus::kNak;
+    }
+    t += mlx::i2c_phase_ns(tx_len);
+  }
+  if (rx_len > 0) {
+    if (!target->on_read(rx, rx_len, t)) {
+      bus_free_ns_ = t + nak_ns;
+      ++naks_;
+      return I2cStatus::kNak;
+    }
+    t += mlx::i2c_phase_ns(rx_len);
+  }
+  bus_free_ns_ = t;
+  return I2cStatus::kOk;
+}
+
+}  // namespace meeso
