@@ -126,11 +126,11 @@ do_test() {
       if ! cmp -s "$NDIR/out/$name.dac" "$TDIR/out/$name.dac"; then
         verdict=FAIL
         local first
-        first=$(cmp "$NDIR/out/$name.dac" "$TDIR/out/$name.dac" 2>&1 | sed -n 's/.*line \([0-9]*\).*/\1/p')
+        first=$({ cmp "$NDIR/out/$name.dac" "$TDIR/out/$name.dac" 2>&1 || true; } | sed -n 's/.*line \([0-9]*\).*/\1/p')
         detail="DAC differs from tick $(( ${first:-1} - 1 )): native '$(sed -n "${first:-1}p" "$NDIR/out/$name.dac")' qemu '$(sed -n "${first:-1}p" "$TDIR/out/$name.dac")'"
       fi
       if ! cmp -s "$NDIR/out/$name.tx" "$TDIR/out/$name.tx"; then
-        verdict=FAIL; detail="$detail host bytes differ ($(cmp "$NDIR/out/$name.tx" "$TDIR/out/$name.tx" 2>&1 | head -1))"
+        verdict=FAIL; detail="$detail host bytes differ ($({ cmp "$NDIR/out/$name.tx" "$TDIR/out/$name.tx" 2>&1 || true; } | head -1))"
       fi
     fi
     local fnv

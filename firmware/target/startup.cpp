@@ -16,7 +16,6 @@ typedef void (*InitFn)();
 extern InitFn __init_array_start[];
 extern InitFn __init_array_end[];
 
-int main();
 void Reset_Handler();
 void Fault_Handler();
 void Default_Handler();
@@ -52,7 +51,11 @@ extern "C" void Reset_Handler() {
   for (uint32_t* dst = &__data_start; dst < &__data_end; ++dst, ++src) *dst = *src;
   for (uint32_t* dst = &__bss_start; dst < &__bss_end; ++dst) *dst = 0;
   for (InitFn* fn = __init_array_start; fn < __init_array_end; ++fn) (*fn)();
-  semihost::exit(main());
+  // ISO C++ forbids calling main() from C++; a crt0 calls it from assembly,
+  // and so does this (main's symbol is never mangled). AAPCS: result in r0.
+  register int rc __asm__("r0");
+  __asm__ volatile("bl main" : "=r"(rc) : : "r1", "r2", "r3", "r12", "lr", "memory", "cc");
+  semihost::exit(rc);
 }
 
 extern "C" void Fault_Handler() { report_and_exit("FAULT: hard/bus/usage fault on the target\n", 3); }
