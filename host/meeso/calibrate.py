@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
@@ -66,6 +67,8 @@ def calibrate_sensor(
                     f"sensor fault 0x{frame.faults:x} while recording; check the sensor wiring "
                     "(`meeso status`)"
                 )
+            if frame.bx_ut == 0.0 and frame.by_ut == 0.0:
+                continue  # no sample yet (right after boot): not a field reading
             bx.append(frame.bx_ut)
             by.append(frame.by_ut)
             turns = counter.add(frame.bx_ut, frame.by_ut)
@@ -110,6 +113,22 @@ def calibrate_sensor(
     )
 
 
+def _settled_code(rig: Rig, volts: float, timeout_s: float = 1.0) -> int:
+    """The DAC code once the commanded volts reached the output stage (the
+    tick adopts a change a little after the reply; a fault holds it at 0 V)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        st = rig.status()
+        if abs(st.v_cmd_v - volts) < 0.01:
+            return st.dac_code
+        if time.monotonic() > deadline:
+            raise CalibrationError(
+                f"the output did not reach {volts:+.2f} V (it commands {st.v_cmd_v:+.4f} V, "
+                f"faults 0x{st.faults:x}); check `meeso status`"
+            )
+        time.sleep(0.01)
+
+
 @dataclass(frozen=True)
 class OutputCalibrationResult:
     code_a: int
@@ -140,7 +159,7 @@ def calibrate_output(
     try:
         for i, v in enumerate(points_v):
             rig.dc(v)
-            code = rig.status().dac_code
+            code = _settled_code(rig, v)
             codes.append(code)
             if measured is not None:
                 reading = measured[i]
@@ -158,6 +177,7 @@ def calibrate_output(
     names = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
     target: dict[str, Any] = dict(zip(names, (codes[0], volts[0], codes[1], volts[1]), strict=True))
     applied: dict[str, Any] = {}
+    last: DeviceError | None = None
     # One parameter at a time: an order can pass through a degenerate pair the
     # device refuses; the other order then goes through.
     for order in (names, names[2:] + names[:2]):

@@ -50,9 +50,22 @@ def _whiten(
     return w @ np.vstack([x - c[0], y - c[1]])
 
 
-def fit_ellipse(bx_ut: npt.ArrayLike, by_ut: npt.ArrayLike) -> EllipseFit:
+def fit_ellipse(bx_ut: npt.ArrayLike, by_ut: npt.ArrayLike, *, outlier: float = 0.25) -> EllipseFit:
+    """Fit, then refit without the points whose whitened radius is off by more than
+    `outlier` (glitches, a sample taken while the sensor re-initialised)."""
     x = np.asarray(bx_ut, dtype=np.float64)
     y = np.asarray(by_ut, dtype=np.float64)
+    fit = _fit_once(x, y)
+    (wxx, wxy), (wyx, wyy) = fit.w
+    dx, dy = x - fit.offset_x_ut, y - fit.offset_y_ut
+    radius = np.hypot(wxx * dx + wxy * dy, wyx * dx + wyy * dy)
+    keep = np.abs(radius - 1.0) <= outlier
+    if keep.all() or keep.sum() < MIN_POINTS:
+        return fit
+    return _fit_once(x[keep], y[keep])
+
+
+def _fit_once(x: npt.NDArray[np.float64], y: npt.NDArray[np.float64]) -> EllipseFit:
     if x.shape != y.shape or x.ndim != 1 or x.size < MIN_POINTS:
         raise CalibrationError(
             f"need at least {MIN_POINTS} field samples for the fit, got {x.size}; "

@@ -23,7 +23,7 @@ def _measured(text: str) -> tuple[float, float]:
     try:
         a, b = (float(x) for x in text.split(","))
     except ValueError:
-        raise argparse.ArgumentTypeError("expected two volts, e.g. --measured -1.98,2.03") from None
+        raise argparse.ArgumentTypeError("expected two volts, e.g. --measured=-1.98,2.03") from None
     return a, b
 
 
@@ -113,7 +113,12 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         description="Sets two voltages under the present calibration; you measure each at the "
         "IPMC terminals (interactively, or give --measured). Leaves the output OFF.",
     )
-    o.add_argument("--measured", type=_measured, metavar="V1,V2", help="the two meter readings")
+    o.add_argument(
+        "--measured",
+        type=_measured,
+        metavar="V1,V2",
+        help="the two meter readings, e.g. --measured=-1.98,2.03 (use =)",
+    )
     o.add_argument("--low", type=float, default=-2.0, metavar="V", help="first point (default -2)")
     o.add_argument("--high", type=float, default=2.0, metavar="V", help="second point (default 2)")
     o.set_defaults(func=cmd_cal_output)
