@@ -190,7 +190,9 @@ TEST(OutputStage, RandomizedNeverExceedsTheLimit) {
       ASSERT_LE(std::fabs(v), 3.0 + 1e-5) << "code " << code << " cmd " << cmd;
       ASSERT_LE(std::fabs(v), std::max(limit, half_step) + 1e-5) << "code " << code;
       ASSERT_NEAR(applied, v, 1e-3 + 1e-5 * std::fabs(v));
-      if (std::isnan(cmd)) ASSERT_EQ(code, s.zero_code());
+      if (std::isnan(cmd)) {
+        ASSERT_EQ(code, s.zero_code());
+      }
     }
     ASSERT_LE(std::fabs(volts_ref(c, s.zero_code())), half_step + 1e-5);
   }

@@ -69,7 +69,9 @@ struct Rig {
     field_ut(0.0, &b0x, &b0y);
     field_ut(0.05, &b1x, &b1y);
     double step = wrap_pi_d(field_angle_rad(cal, b1x, b1y) - field_angle_rad(cal, b0x, b0y));
-    if (step < 0) EXPECT_TRUE(calibration_from_moments(m, true, &cal));
+    if (step < 0) {
+      EXPECT_TRUE(calibration_from_moments(m, true, &cal));
+    }
     cal.zero_rad = zero_rad_for(cal, b0x, b0y, 0.0f);
     return cal;
   }
@@ -354,7 +356,9 @@ TEST(PhaseTracker, UnlocksWhenSamplesStopAndRelocksWhenTheyReturn) {
   ASSERT_GT(t_none, 0.0);
   EXPECT_LE(t_none - s.stop_s, PhaseTracker::kSampleTimeoutUs * 1e-6 + 0.003);
   for (const TickRecord& r : rec) {
-    if (r.t_s > t_none && r.t_s < s.resume_s) EXPECT_EQ(r.lock, LockState::kNone) << r.t_s;
+    if (r.t_s > t_none && r.t_s < s.resume_s) {
+      EXPECT_EQ(r.lock, LockState::kNone) << r.t_s;
+    }
   }
   double relock = settled_lock_s(rec, s.resume_s, s.duration_s);
   ASSERT_GT(relock, 0.0);
