@@ -13,6 +13,8 @@ uint32_t mix_boot_id(uint64_t seed, uint32_t boot) {
 }
 }  // namespace
 
+const float NativeBoard::kDefaultNoiseUt = 1.0f;
+
 NativeBoard::NativeBoard(uint64_t seed)
     : bus_(&clock_),
       sensor_(seed),
@@ -26,6 +28,7 @@ NativeBoard::NativeBoard(uint64_t seed)
       amp_changes_(0),
       reset_requested_(false) {
   bus_.attach(Mlx90393Emul::kDefaultAddress, &sensor_);
+  sensor_.set_noise_ut(kDefaultNoiseUt);
 }
 
 uint32_t NativeBoard::tx_write(const uint8_t* data, uint32_t len) {

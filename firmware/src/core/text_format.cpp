@@ -262,7 +262,8 @@ bool TextWriter::put_special(float v) {
 void TextWriter::put_fixed(float v, unsigned places) {
   if (put_special(v)) return;
   if (places > 9) places = 9;
-  const float a = v < 0.0f ? -v : v;
+  float a = v < 0.0f ? -v : v;
+  if (a == 0.0f) a = 0.0f;  // -0 -> +0: the exact method wants a clear sign bit
   uint64_t n;
   if (!scaled_round(a, static_cast<int>(places), &n)) {
     put_float(v);  // beyond 2^63 / 10^places: no fixed form fits a line anyway
