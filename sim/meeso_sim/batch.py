@@ -1,0 +1,125 @@
+"""Run many scenarios x trials at once: controller traces per scenario, one vectorised gait run.
+
+Trials are paired across scenarios: trial j of every scenario shares its actuator pose error,
+start position and foot friction draws, so differences between scenarios come from the law.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .actuator_chain import ActuatorChain
+from .controllers import ControlTrace, LawSpec, run_firmware, run_ideal
+from .gait import GaitModel, GaitResult
+from .magnet import FrequencySchedule, MagnetTrials, draw_trials
+from .params import DEFAULT, SimParams
+from .progress import Progress
+from .sensor import SensorGeometry
+
+Array = npt.NDArray[np.float64]
+CONTROLLERS = ("ideal", "firmware")
+
+
+@dataclass(frozen=True)
+class BatchResult:
+    gait: GaitResult
+    slices: list[slice]  # rows of each scenario in the gait arrays
+    traces: list[ControlTrace]  # per scenario (kept only when asked)
+
+
+def _tile_trials(tr: MagnetTrials, reps: int) -> MagnetTrials:
+    return MagnetTrials(
+        position_m=np.tile(tr.position_m, (reps, 1)),
+        phase_rad=np.tile(tr.phase_rad, reps),
+        tilt_rad=np.tile(tr.tilt_rad, reps),
+        jitter_pos_m=tr.jitter_pos_m,
+        jitter_angle_rad=tr.jitter_angle_rad,
+    )
+
+
+def control_trace(
+    law: LawSpec,
+    controller: str,
+    t_ticks: Array,
+    schedule: FrequencySchedule,
+    phase_rad: Array,
+    params: SimParams,
+    seeds: list[int],
+) -> ControlTrace:
+    """V_act per tick for each trial; the sensor sees the true (offset) magnet angle."""
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller {controller!r}: use one of {', '.join(CONTROLLERS)}")
+    if controller == "ideal":
+        true = schedule.angle_rad(t_ticks)[None, :] + phase_rad[:, None]
+        return run_ideal(law, t_ticks, schedule, true, params)
+    geo = SensorGeometry(params.sensor, params.actuator.moment_am2)
+
+    def field_fn(tt: Array) -> Array:
+        return geo.field_ut(schedule.angle_rad(tt)[None, :] + phase_rad[:, None])
+
+    return run_firmware(law, t_ticks, field_fn, seeds, params)
+
+
+def run_batch(
+    laws: Sequence[LawSpec],
+    trials: int,
+    controller: str,
+    *,
+    params: SimParams = DEFAULT,
+    seed: int = 1,
+    duration_s: float = 60.0,
+    stop_x_mm: float | None = 62.0,
+    schedule: FrequencySchedule | None = None,
+    progress: bool = False,
+    keep_traces: bool = False,
+    label: str = "sim",
+) -> BatchResult:
+    sched = schedule or FrequencySchedule(1.0)
+    rng = np.random.default_rng(seed)
+    base = draw_trials(
+        trials, rng, params.actuator, params.noise, robot_axis_z_m=params.foot.radius_m
+    )
+    lo, hi = params.noise.start_x_mm
+    start = rng.uniform(lo, hi, trials) * 1e-3
+    scatter = rng.standard_normal((trials, 2))
+    seeds = [seed * 1000 + j for j in range(trials)]
+
+    tick = params.tick_s
+    stride = max(round(params.dt_gait_s / tick), 1)
+    t_ticks = np.arange(round(duration_s / tick)) * tick
+    t_gait = t_ticks[::stride]
+    chain = ActuatorChain(params.stage, params.ipmc, params.body, tick)
+
+    bar = Progress(f"{label}: control", len(laws), enabled=progress)
+    moments, traces = [], []
+    for i, law in enumerate(laws):
+        tr = control_trace(law, controller, t_ticks, sched, base.phase_rad, params, seeds)
+        moments.append(chain.moment_n_m(tr.v_act_v)[:, ::stride])
+        if keep_traces:
+            traces.append(tr)
+        bar.update(i + 1)
+    bar.close()
+
+    reps = len(laws)
+    allt = _tile_trials(base, reps)
+    angle = sched.angle_rad(t_gait)[None, :] + allt.phase_rad[:, None]
+    moment = np.concatenate(moments, axis=0)
+    gbar = Progress(f"{label}: gait   ", len(t_gait), enabled=progress)
+    gait = GaitModel(params).run(
+        t_gait,
+        angle,
+        moment,
+        allt,
+        np.tile(start, reps),
+        rng,
+        stop_x_mm=stop_x_mm,
+        on_step=gbar.update,
+        friction_scatter=np.tile(scatter, (reps, 1)),
+    )
+    gbar.close()
+    slices = [slice(i * trials, (i + 1) * trials) for i in range(reps)]
+    return BatchResult(gait=gait, slices=slices, traces=traces)

@@ -1,0 +1,189 @@
+"""Every physical value the simulator uses, in SI, each with its provenance.
+
+Provenance tags: [P §n] the paper (see docs/reproducing-the-paper.md), [S] a public source,
+[C] computed from cited numbers, [M] recollection not confirmed, [A] assumption,
+[CAL] chosen by the calibration in docs/simulation.md (constant-voltage results and the
+experimental step sizes only; never the sine/square outcomes).
+
+All values are frozen dataclasses; use dataclasses.replace() for variants.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+MU0 = 4e-7 * math.pi  # T·m/A, [P Eq. 1]
+G_M_S2 = 9.81
+
+
+def _ring_moment_am2(br_t: float, od_m: float, id_m: float, thick_m: float) -> float:
+    """m = Br·V/μ0 for a uniformly magnetised ring."""
+    volume = math.pi / 4.0 * (od_m**2 - id_m**2) * thick_m
+    return br_t * volume / MU0
+
+
+# The paper prints m0 = 0.0193 "nN·m/V". Read literally (1.93e-11 N·m/V) the IPMC would bend
+# the body by ~1e-5 rad; the only plausible one-character fix is N·mm/V (1.93e-5 N·m/V).
+M0_PAPER_RAW = 0.0193
+M0_UNIT_FACTORS = {"N_mm_per_V": 1e-3, "nN_m_per_V": 1e-9}
+
+
+@dataclass(frozen=True)
+class FootParams:
+    """One annular N52 foot magnet, R842 (12.7 x 6.35 x 3.175 mm, axial) [P §1][M]."""
+
+    od_m: float = 12.7e-3  # [M] K&J R842 part-number decoding
+    id_m: float = 6.35e-3  # [M]
+    thickness_m: float = 3.175e-3  # [M]
+    br_t: float = 1.45  # [S] N52 remanence tables, 1.42-1.48 T
+    density_kg_m3: float = 7500.0  # [S] NdFeB
+    silicone_mass_kg: float = 0.0  # [A] the silicone wrap's buoyant weight is neglected
+    buoyancy: bool = True  # [P §1] the rig is submerged in water
+
+    @property
+    def radius_m(self) -> float:
+        return self.od_m / 2.0
+
+    @property
+    def moment_am2(self) -> float:  # [C] 0.348 A·m² at 1.45 T
+        return _ring_moment_am2(self.br_t, self.od_m, self.id_m, self.thickness_m)
+
+    @property
+    def weight_n(self) -> float:
+        """Weight in water [C]: 2.26 g of NdFeB, less its displaced water when submerged."""
+        volume = math.pi / 4.0 * (self.od_m**2 - self.id_m**2) * self.thickness_m
+        rho = self.density_kg_m3 - (1000.0 if self.buoyancy else 0.0)
+        return (rho * volume + self.silicone_mass_kg) * G_M_S2
+
+
+@dataclass(frozen=True)
+class BodyParams:
+    """The IPMC body between the feet (an inextensible constant-curvature arc)."""
+
+    length_m: float = 25e-3  # [A] facts §8 default L_b
+    ei_n_m2: float = 2.0e-6  # [CAL] bending stiffness; must exceed the gravity fold limit (§sim)
+    # Height of the strip's clamped ends above the trough floor when the feet stand flat. The
+    # clamps hold the strip low on the feet, so a sag (U shape) soon touches the floor [A][CAL].
+    attach_height_m: float = 1.6e-3
+    floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
+    m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
+    m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
+
+    @property
+    def m0_n_m_per_v(self) -> float:
+        """IPMC moment per volt, tau_V = m0·V [P Eq. 8]."""
+        return self.m0_raw * M0_UNIT_FACTORS[self.m0_unit]
+
+
+@dataclass(frozen=True)
+class ActuatorParams:
+    """The external rotating actuation magnet (treated as a point dipole) [P §1, §3]."""
+
+    moment_am2: float = 33.0  # [M] K&J DY0X0 read as 1.5" x 1" N52 cylinder (facts §2); [A]
+    height_m: float = 0.210  # [CAL] height of its centre above the robot's foot axes
+    x_m: float = 0.0  # [P §3] the robot passes under it at x = 0
+    # Sense: + angle (drive sense) turns the dipole clockwise in the side view (x right, z up),
+    # the sense that drives the robot to +x [P §3]. dipole = (cos a, 0, -sin a) in (x, y, z).
+
+
+@dataclass(frozen=True)
+class FrictionParams:
+    """Magnet-in-silicone feet on the trough [A]; facts §8 defaults, scatter for foot defects."""
+
+    mu_static: float = 0.4  # [A]
+    mu_kinetic: float = 0.3  # [A]
+    scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
+    viscous_n_s_m: float = 0.5  # [A][CAL] water drag on a both-feet slide; makes it unique
+
+
+@dataclass(frozen=True)
+class NoiseParams:
+    """Trial-to-trial variability [P §3]: sd 2 mm and 2 deg on the actuator."""
+
+    position_mm: float = 2.0  # [P §3]
+    angle_deg: float = 2.0  # [P §3]
+    per_step_jitter: bool = False  # [A] the paper's wording is ambiguous; per-trial offsets default
+    start_x_mm: tuple[float, float] = (-4.0, -1.0)  # [A] uniform start range, robot behind x = 0
+
+
+@dataclass(frozen=True)
+class IpmcParams:
+    """IPMC electrical and electromechanical response (facts §4)."""
+
+    r_series_ohm: float = 12.0  # [S] ~12-14 Ω effective, Shahinpoor & Kim fig. 2.2
+    c_double_layer_f: float = 0.015  # [A] gives R·C ≈ 0.18 s, inside the 0.05-1 s range [M]
+    r_leak_ohm: float = 200.0  # [A] leakage across the double layer
+    # moment model: "linear" (M = m0·V, the paper's WEBOTS model), "lag" (M = m0·V/(1+sτ1)),
+    # "relax" (lag times the back-relaxation factor 1 - r·τ2 s/(1 + τ2 s)).
+    moment_model: str = "linear"
+    tau1_s: float = 0.2  # [A] facts §4, 0.1-0.5 s
+    tau2_s: float = 30.0  # [A] facts §4, 10-60 s
+    relax_fraction: float = 0.3  # [A] facts §4, r in [0, 0.5]
+
+
+@dataclass(frozen=True)
+class StageParams:
+    """Due DAC0 -> LM675 stage -> IPMC terminals [P §1][S LM675 datasheet]."""
+
+    dac_bits: int = 12  # [S] SAM3X8E DAC
+    dac_v_min: float = 0.55  # [P §1] Due DAC range (1/6 to 5/6 of 3.3 V)
+    dac_v_max: float = 2.75  # [P §1]
+    # The stage maps the DAC span onto ±3 V (code 0 -> -3 V, 4095 -> +3 V, the firmware's default
+    # output calibration): gain 6/2.2 around the 1.65 V midpoint [A].
+    gain: float = 6.0 / 2.2
+    v_mid: float = 1.65
+    bandwidth_hz: float = 70e3  # [S] LM675 power bandwidth; irrelevant at 1 Hz (kept for honesty)
+    clamp_v: float = 3.0  # [P §1] the hardware never passes more than ±3 V
+
+
+@dataclass(frozen=True)
+class SensorParams:
+    """MLX90393 placement beside the magnet, near its rotation axis [A] (see sensor.py).
+
+    On the rotation axis the field is -k·m_hat, a circle; the x offset makes it an ellipse with
+    chip Y still exactly ∝ sin(angle). Chip Y along +z, X along -x, Z along +y.
+    """
+
+    distance_m: float = 0.120  # [A] along the rotation axis (y) from the magnet centre
+    x_offset_m: float = 0.030  # [A] off the axis along x: an ellipse (X 1.06:1 Y at 30 mm)
+    # Background field in the chip frame (Earth + rig steel) [A]; makes the offsets non-zero.
+    background_ut: tuple[float, float, float] = (18.0, -32.0, 41.0)
+    range_ut: float = 5000.0  # firmware sensor.range_ut default (config.h)
+
+
+@dataclass(frozen=True)
+class SimParams:
+    foot: FootParams = field(default_factory=FootParams)
+    body: BodyParams = field(default_factory=BodyParams)
+    actuator: ActuatorParams = field(default_factory=ActuatorParams)
+    friction: FrictionParams = field(default_factory=FrictionParams)
+    noise: NoiseParams = field(default_factory=NoiseParams)
+    ipmc: IpmcParams = field(default_factory=IpmcParams)
+    stage: StageParams = field(default_factory=StageParams)
+    sensor: SensorParams = field(default_factory=SensorParams)
+    dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (facts §8)
+    tick_s: float = 0.001  # [P §1] the 1 kHz control tick
+    # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
+    # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).
+    rear_foot_polarity: int = -1
+
+
+DEFAULT = SimParams()
+
+
+def dimensionless(p: SimParams = DEFAULT) -> dict[str, float]:
+    """The groups of facts §7 at x = 0: Pi (magnetic torque / bending), Lambda (lift / weight),
+    beta (IPMC arch half-angle at 3 V)."""
+    h = p.actuator.height_m
+    k = MU0 / (4 * math.pi) * p.actuator.moment_am2 / h**3
+    m = p.foot.moment_am2
+    ei = p.body.ei_n_m2
+    lb = p.body.length_m
+    return {
+        "k_ut": k * 1e6,
+        "Pi": m * k * lb / ei,
+        "Lambda": 3 * m * k / (h * p.foot.weight_n),
+        "beta_3v_rad": p.body.m0_n_m_per_v * 3.0 * lb / (2 * ei),
+        "gravity_fold_ratio": 2 * p.foot.weight_n * p.foot.radius_m / (4 * ei / lb),
+    }
