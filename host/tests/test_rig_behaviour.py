@@ -1,0 +1,273 @@
+"""Rig behaviour: reset detection and reapply, faults, and the clear errors for
+no board / several boards / busy port / timeout / protocol mismatch / lost port."""
+
+from __future__ import annotations
+
+import os
+import pty
+import threading
+import time
+import tty
+from collections.abc import Iterator
+from types import SimpleNamespace
+from typing import TYPE_CHECKING, Any
+
+import meeso
+import pytest
+from meeso import ports as ports_mod
+from meeso.protocol import with_crc
+from meeso.vbench import VirtualBench
+
+if TYPE_CHECKING:
+    from conftest import Cli
+
+
+def _wait(cond: Any, timeout_s: float = 5.0) -> bool:
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        if cond():
+            return True
+        time.sleep(0.01)
+    return False
+
+
+def test_connect_example_of_the_brief(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.square(amplitude_v=3.0, phase_deg=270)
+        assert rig.get("mode") == "square"
+        assert rig.get("square.amplitude_v") == 3
+
+
+def test_reset_is_detected_by_the_banner(bench: VirtualBench) -> None:
+    seen: list[tuple[str | None, str]] = []
+    with meeso.connect(bench.port, on_reset=lambda r, old, new: seen.append((old, new))) as rig:
+        boot = rig.boot_id
+        bench.reset_device()
+        assert _wait(lambda: rig.device_resets == 1)
+        assert seen and seen[0][0] == boot and seen[0][1] != boot
+        assert rig.boot_id == seen[0][1]
+        # identify agrees and does not count it twice
+        assert rig.identify().boot == rig.boot_id
+        assert rig.device_resets == 1
+
+
+def test_reset_without_reapply_leaves_defaults(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.sine(amplitude_v=1.5, phase_deg=30)
+        bench.reset_device()
+        assert _wait(lambda: rig.device_resets == 1)
+        assert rig.get("mode") == "off"
+        assert rig.get("sine.amplitude_v") == 3
+
+
+def test_reset_with_reapply_restores_everything_in_order(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port, reapply=True) as rig:
+        rig.set("sine.phase_deg", 10)
+        rig.sine(amplitude_v=1.5, offset_v=0.25)
+        rig.set("delay.axis", "x")
+        rig.set("cal.w_xx", 0.0005)
+        before = {
+            name: rig.get(name)
+            for name in (
+                "mode",
+                "sine.amplitude_v",
+                "sine.phase_deg",
+                "sine.offset_v",
+                "delay.axis",
+                "cal.w_xx",
+            )
+        }
+        assert before["mode"] == "sine"
+        assert rig.history[-2:] == ["set delay.axis x", "set cal.w_xx 0.0005"]
+        bench.reset_device()
+        assert _wait(lambda: rig.device_resets == 1)
+        time.sleep(0.05)
+        assert rig.wait_reapplied(5.0)
+        after = {name: rig.get(name) for name in before}
+        assert after == before
+        assert rig.reapply_errors == []
+
+
+def test_reset_detected_by_id_when_the_banner_was_missed(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.transport.event_callbacks.clear()  # as if the banner got lost on the wire
+        bench.reset_device()
+        time.sleep(0.05)
+        assert rig.device_resets == 0
+        rig.identify()
+        assert rig.device_resets == 1
+
+
+def test_fault_events_and_status(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.dc(2.0)
+        assert _wait(lambda: abs(rig.status().v_cmd_v - 2.0) < 0.01)
+        bench.inject_fault("unplug", True)
+        assert _wait(lambda: rig.status().faults & 0x01)
+        st = rig.status()
+        assert abs(st.v_cmd_v) < 0.002  # a sensor fault forces 0 V (the code nearest 0 V)
+        events = []
+        while not rig.events.empty():
+            events.append(rig.events.get())
+        assert any(e.kind == "fault" and "raised" in e.values for e in events)
+        bench.inject_fault("unplug", False)
+        assert _wait(lambda: rig.status().faults == 0)
+        assert rig.clear() & 0x01
+
+
+def test_stream_counts_device_drops_as_gaps(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        with rig.stream(1000, duration_s=1.0) as s:
+            frames = []
+            for frame in s:
+                frames.append(frame)
+                if len(frames) == 100:
+                    # the host stops reading for a while: the device's link fills and it
+                    # drops frames, which the seq numbers must show
+                    bench.call(lambda: bench.fw.set_link(0, False))
+                    time.sleep(0.2)
+                    bench.call(lambda: bench.fw.set_link(0, True))
+        assert s.gaps > 0
+        seqs = [f.seq for f in frames]
+        assert s.gaps == seqs[-1] - seqs[0] + 1 - len(frames)
+        assert rig.status().tele_drops >= s.gaps
+
+
+# --------------------------------------------------------- clear errors ---
+def _info(vid: int, pid: int, device: str) -> SimpleNamespace:
+    return SimpleNamespace(
+        device=device,
+        vid=vid,
+        pid=pid,
+        serial_number="X" + device[-1],
+        location=None,
+        description="Arduino Due",
+    )
+
+
+def test_no_board(monkeypatch: pytest.MonkeyPatch, cli_nobench: Cli) -> None:
+    monkeypatch.setattr(
+        ports_mod._serial_ports, "comports", lambda: [_info(0x0403, 0x6001, "/dev/ttyUSB0")]
+    )
+    with pytest.raises(meeso.NoBoardError, match=r"2341:003E/003D.*--port"):
+        meeso.connect("auto")
+    r = cli_nobench("info", port=False)
+    assert r.code == 3 and "no Arduino Due found" in r.err
+
+
+def test_several_boards(monkeypatch: pytest.MonkeyPatch, cli_nobench: Cli) -> None:
+    monkeypatch.setattr(
+        ports_mod._serial_ports,
+        "comports",
+        lambda: [_info(0x2341, 0x003E, "/dev/ttyACM0"), _info(0x2A03, 0x003E, "/dev/ttyACM1")],
+    )
+    with pytest.raises(meeso.SeveralBoardsError) as exc:
+        meeso.connect("auto")
+    assert "/dev/ttyACM0" in str(exc.value) and "/dev/ttyACM1" in str(exc.value)
+    r = cli_nobench("status", port=False)
+    assert r.code == 3 and "pass --port" in r.err
+
+
+def test_auto_prefers_the_native_port(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(
+        ports_mod._serial_ports,
+        "comports",
+        lambda: [_info(0x2341, 0x003D, "/dev/ttyACM0"), _info(0x2341, 0x003E, "/dev/ttyACM1")],
+    )
+    assert ports_mod.resolve_port("auto") == "/dev/ttyACM1"
+    assert [p.kind for p in meeso.list_ports()] == ["native", "programming"]
+    monkeypatch.setattr(
+        ports_mod._serial_ports, "comports", lambda: [_info(0x2341, 0x003D, "/dev/ttyACM0")]
+    )
+    assert ports_mod.resolve_port("auto") == "/dev/ttyACM0"
+
+
+@pytest.fixture
+def silent_pty() -> Iterator[str]:
+    master, slave = pty.openpty()
+    tty.setraw(slave)
+    try:
+        yield os.ttyname(slave)
+    finally:
+        os.close(master)
+        os.close(slave)
+
+
+def test_timeout(silent_pty: str, cli_nobench: Cli) -> None:
+    t0 = time.monotonic()
+    with pytest.raises(meeso.ReplyTimeout, match="meeso firmware running"):
+        meeso.connect(silent_pty, timeout_s=0.2, retries=1)
+    assert time.monotonic() - t0 >= 0.4  # two attempts were made
+    r = cli_nobench("info", "--timeout", "0.2", "--port", silent_pty, port=False)
+    assert r.code == 3 and "no reply" in r.err
+
+
+def test_busy_port(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port), pytest.raises(meeso.PortBusyError, match="busy"):
+        meeso.connect(bench.port)
+
+
+class FakeDevice:
+    """Answers `id` with another protocol version: a board with old firmware."""
+
+    def __init__(self, proto: str) -> None:
+        self.master, self.slave = pty.openpty()
+        tty.setraw(self.slave)
+        self.port = os.ttyname(self.slave)
+        self.proto = proto
+        self._stop = False
+        self.thread = threading.Thread(target=self._run, daemon=True)
+        self.thread.start()
+
+    def _run(self) -> None:
+        buf = b""
+        while not self._stop:
+            try:
+                buf += os.read(self.master, 1024)
+            except OSError:
+                return
+            while b"\n" in buf:
+                line, buf = buf.split(b"\n", 1)
+                req_id = line.split(b" ", 1)[0].decode()
+                reply = with_crc(
+                    f"{req_id} ok id proto={self.proto} fw=9.9 build=x boot=1 board=due"
+                )
+                os.write(self.master, (reply + "\r\n").encode())
+
+    def close(self) -> None:
+        self._stop = True
+        os.close(self.master)
+        os.close(self.slave)
+
+
+def test_protocol_mismatch(cli_nobench: Cli) -> None:
+    dev = FakeDevice("2")
+    try:
+        with pytest.raises(meeso.ProtocolMismatchError, match="meeso flash"):
+            meeso.connect(dev.port)
+        r = cli_nobench("info", "--port", dev.port, port=False)
+    finally:
+        dev.close()
+    assert r.code == 3 and "protocol 2" in r.err
+
+
+def test_vanished_port_gives_a_clear_error(native_lib: str) -> None:
+    bench = VirtualBench(seed=2).start()
+    rig = meeso.connect(bench.port, timeout_s=0.3)
+    try:
+        bench.stop()  # the "USB cable" is gone: the pty's other end closes
+        with pytest.raises((meeso.ConnectionLost, meeso.ReplyTimeout)) as exc:
+            for _ in range(20):
+                rig.ping()
+                time.sleep(0.05)
+        assert isinstance(exc.value, meeso.ConnectionLost), exc.value
+        assert "went away" in str(exc.value)
+    finally:
+        rig.close()
+
+
+def test_never_1200_baud() -> None:
+    from meeso.transport import open_serial
+
+    with pytest.raises(meeso.UsageError, match="erases"):
+        open_serial("loop://", baudrate=1200)
