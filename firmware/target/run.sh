@@ -6,8 +6,10 @@
 #       builds both runners, runs every golden scenario (scenarios.cpp) on the
 #       emulated Cortex-M3 (qemu-system-arm -M mps2-an385) and natively, and
 #       requires the DAC code sequences (with the amplifier-enable line) and
-#       the host bytes to be equal. One line per scenario, then "N passed, M
-#       failed"; exit 1 on any mismatch.
+#       the host bytes to be equal, and checks safety invariants on every edge
+#       in both builds (|V| <= 3 V; 0 V and amplifier off from the second edge
+#       after the sensor disappears). One line per scenario, then "N passed, M
+#       failed"; exit 1 on any mismatch or violation.
 #   run.sh bench <target_build_dir> <native_build_dir>
 #       instructions per tick of Firmware::tick() on the emulated CPU (the
 #       emulator's instructions excluded), background service() cost per
@@ -91,7 +93,8 @@ build_native_runner() {
 
 run_target() {
   rm -rf "$TDIR/out" && mkdir -p "$TDIR/out"
-  (cd "$TDIR/out" && "${QEMU[@]}" -kernel "$TDIR/scenario_runner.elf") >"$TDIR/runner.log"
+  # A hung image (a fault loop, a livelock) must not hang the build.
+  (cd "$TDIR/out" && timeout 900 "${QEMU[@]}" -kernel "$TDIR/scenario_runner.elf") >"$TDIR/runner.log"
 }
 
 run_native() {
@@ -99,7 +102,7 @@ run_native() {
   (cd "$NDIR/out" && "$NDIR/scenario_runner") >"$NDIR/runner.log"
 }
 
-scenario_names() { sed -n 's/^scenario \([a-z0-9_]*\) .*/\1/p' "$1"; }
+scenario_names() { sed -n 's/^scenario \([a-z0-9_]*\) ticks=.*/\1/p' "$1"; }
 
 do_test() {
   echo "building: core + emulator + runner for cortex-m3 ($TDIR) and natively ($NDIR)"
@@ -121,28 +124,35 @@ do_test() {
     ticks=$(wc -l <"$NDIR/out/$name.dac")
     bytes=$(wc -c <"$NDIR/out/$name.tx")
     if [ ! -f "$TDIR/out/$name.dac" ] || [ ! -f "$TDIR/out/$name.tx" ]; then
-      verdict=FAIL; detail="no output from the QEMU run"
+      verdict=FAIL; detail=" no output from the QEMU run"
     else
       if ! cmp -s "$NDIR/out/$name.dac" "$TDIR/out/$name.dac"; then
         verdict=FAIL
         local first
         first=$({ cmp "$NDIR/out/$name.dac" "$TDIR/out/$name.dac" 2>&1 || true; } | sed -n 's/.*line \([0-9]*\).*/\1/p')
-        detail="DAC differs from tick $(( ${first:-1} - 1 )): native '$(sed -n "${first:-1}p" "$NDIR/out/$name.dac")' qemu '$(sed -n "${first:-1}p" "$TDIR/out/$name.dac")'"
+        detail=" DAC differs from tick $(( ${first:-1} - 1 )): native '$(sed -n "${first:-1}p" "$NDIR/out/$name.dac")' qemu '$(sed -n "${first:-1}p" "$TDIR/out/$name.dac")'"
       fi
       if ! cmp -s "$NDIR/out/$name.tx" "$TDIR/out/$name.tx"; then
         verdict=FAIL; detail="$detail host bytes differ ($({ cmp "$NDIR/out/$name.tx" "$TDIR/out/$name.tx" 2>&1 || true; } | head -1))"
       fi
     fi
-    local fnv
+    local log label
+    for label in native qemu; do
+      if [ $label = native ]; then log="$NDIR/runner.log"; else log="$TDIR/runner.log"; fi
+      if grep -q "^scenario $name ticks=.*SAFETY_VIOLATIONS" "$log"; then
+        verdict=FAIL
+        detail="$detail safety invariant violated ($label): $(sed -n "s/^scenario $name ticks=.*\(SAFETY.*\)/\1/p" "$log")"
+      fi
+    done
+    local fnv codes
     fnv=$(sed -n "s/^scenario $name .*dac_fnv=\([0-9a-f]*\).*/\1/p" "$NDIR/runner.log")
-    local codes
     codes=$(cut -d' ' -f1 "$NDIR/out/$name.dac" | sort -u | wc -l)
     if [ $verdict = PASS ]; then
       passed=$((passed + 1))
-      echo "PASS $name: $ticks ticks, DAC sequence equal (fnv $fnv, $codes distinct codes), $bytes host bytes equal"
+      echo "PASS $name: $ticks ticks, DAC sequence equal (fnv $fnv, $codes distinct codes), $bytes host bytes equal, safety invariants held"
     else
       failed=$((failed + 1))
-      echo "FAIL $name: $detail"
+      echo "FAIL $name:$detail"
     fi
   done
   [ $trc -eq 0 ] && [ $nrc -eq 0 ] || failed=$((failed + 1))

@@ -100,6 +100,14 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   uint32_t tx_log_n = 0;
   bool tx_overflow = false;
 
+  // Safety invariants checked on every edge, in both builds: never beyond
+  // +-3 V; and with the sensor gone (NAK, stuck bus, unplug) the 0 V code and
+  // the amplifier off from the second edge after the fault appeared.
+  uint32_t violations = 0;
+  uint32_t first_violation_tick = 0;
+  bool sensor_gone = false;
+  uint32_t gone_deadline = 0;
+
   Stats tick_stats;
   Stats service_cmd;
   Stats service_idle;
@@ -120,9 +128,14 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
           break;
         case scenario::EventKind::kFaultOn:
           board->fault(e.fault, true);
+          if (e.fault == 1 || e.fault == 2 || e.fault == 6) {
+            sensor_gone = true;
+            gone_deadline = t + 2;
+          }
           break;
         case scenario::EventKind::kFaultOff:
           board->fault(e.fault, false);
+          if (e.fault == 1 || e.fault == 2 || e.fault == 6) sensor_gone = false;
           break;
       }
       ++ev;
@@ -136,6 +149,13 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
     const uint8_t rec[3] = {static_cast<uint8_t>(code & 0xFFu), static_cast<uint8_t>(code >> 8),
                             static_cast<uint8_t>(amp ? 1u : 0u)};
     dac_hash.add(rec, 3);
+    const float v_edge = fw->v_out_for(code);
+    const bool over = !(v_edge >= -meeso::kHardLimitV && v_edge <= meeso::kHardLimitV);
+    const bool live = sensor_gone && t >= gone_deadline && (amp || !(v_edge > -0.005f && v_edge < 0.005f));
+    if (over || live) {
+      if (violations == 0) first_violation_tick = t;
+      ++violations;
+    }
 
     const uint32_t ex0 = board->metered().excluded_units();
     const uint32_t calls0 = board->metered().calls();
@@ -187,6 +207,7 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   out.s(" samples=").u(fw->samples()).s(" lock=").u(static_cast<uint32_t>(fw->lock()));
   out.s(" latched=").hex8(fw->faults_latched());
   if (tx_overflow) out.s(" TX_LOG_TRUNCATED");
+  if (violations != 0) out.s(" SAFETY_VIOLATIONS=").u(violations).s(" first_at_tick=").u(first_violation_tick);
   runner_io::print(out.c_str());
   if (counting) {
     Line b;
@@ -198,7 +219,7 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   }
   fw->~Firmware();
   board->~ScenarioBoard();
-  return !tx_overflow;
+  return !tx_overflow && violations == 0;
 }
 
 }  // namespace
@@ -216,7 +237,7 @@ int main() {
   for (uint32_t i = 0; i < scenario::count(); ++i) {
     if (!run_one(scenario::get(i), counting)) {
       Line e;
-      e.s("scenario ").s(scenario::get(i).name).s(" ERROR: output file or TX log failed");
+      e.s("scenario ").s(scenario::get(i).name).s(" ERROR: safety invariant violated, or an output file / the TX log failed");
       runner_io::print(e.c_str());
       ++failed;
     }
