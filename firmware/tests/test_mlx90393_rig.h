@@ -19,31 +19,38 @@ namespace testing_mlx {
 // Forwards to another bus; `mutate` may change the status/data a command got.
 class FilterBus : public I2cBus {
  public:
-  explicit FilterBus(I2cBus& inner) : inner_(inner) {}
+  explicit FilterBus(I2cBus& inner, const I2cEmulBus* timing = nullptr)
+      : inner_(inner), timing_(timing) {}
   std::function<void(uint8_t cmd, uint8_t* rx, uint8_t rx_len)> mutate;
   std::function<I2cStatus(uint8_t cmd)> force_status;  // return kOk to pass through
   std::vector<uint8_t> commands;                       // first byte of every transfer
+  std::vector<uint64_t> start_ns;                      // its bus start time (with `timing`)
   I2cStatus transfer(uint8_t addr7, const uint8_t* tx, uint8_t tx_len, uint8_t* rx,
                      uint8_t rx_len) override {
     const uint8_t cmd = tx_len > 0 ? tx[0] : 0xFF;
     commands.push_back(cmd);
     if (force_status) {
       const I2cStatus forced = force_status(cmd);
-      if (forced != I2cStatus::kOk) return forced;
+      if (forced != I2cStatus::kOk) {
+        start_ns.push_back(0);
+        return forced;
+      }
     }
     const I2cStatus st = inner_.transfer(addr7, tx, tx_len, rx, rx_len);
+    start_ns.push_back(timing_ != nullptr ? timing_->last_start_ns() : 0);
     if (st == I2cStatus::kOk && mutate) mutate(cmd, rx, rx_len);
     return st;
   }
 
  private:
   I2cBus& inner_;
+  const I2cEmulBus* timing_;
 };
 
 struct Rig {
   SimClock clock;
   I2cEmulBus bus{&clock};
-  FilterBus filter{bus};
+  FilterBus filter{bus, &bus};
   Mlx90393Emul emul;
   Mlx90393Driver drv;
   FieldSample last{};

@@ -30,6 +30,7 @@ Mlx90393Driver::Mlx90393Driver()
     : stale_limit_ms_(20),
       gain_(0),
       res_(0),
+      period_ticks_(0),
       state_(State::kStart),
       faults_(0),
       now_us_(0),
@@ -58,6 +59,7 @@ Mlx90393Driver::Mlx90393Driver()
   cfg_.dig_filt = 2;
   cfg_.range_ut = 5000.0f;
   select_gain_res(cfg_.range_ut, &gain_, &res_);
+  period_ticks_ = compute_period_ticks();
 }
 
 bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res) {
@@ -95,6 +97,7 @@ bool Mlx90393Driver::configure(const SensorConfig& cfg, uint16_t stale_limit_ms)
   if (same_sensor_config(cfg, cfg_)) return true;
   cfg_ = cfg;
   select_gain_res(cfg_.range_ut, &gain_, &res_);
+  period_ticks_ = compute_period_ticks();
   // New settings reach the chip through a full initialisation; a faulted
   // driver keeps its retry schedule and uses them at the next attempt.
   if (state_ != State::kBackoff) state_ = State::kStart;
@@ -109,7 +112,13 @@ uint16_t Mlx90393Driver::conf0() const { return mlx::conf0_word(gain_); }
 
 uint16_t Mlx90393Driver::conf2() const { return mlx::conf2_word(cfg_.osr, cfg_.dig_filt, res_, 0); }
 
-uint32_t Mlx90393Driver::sample_period_ticks() const {
+uint32_t Mlx90393Driver::stale_limit_us() const {
+  const uint32_t limit = static_cast<uint32_t>(stale_limit_ms_) * 1000u;
+  const uint32_t floor_us = (period_ticks_ + 1u) * kTickUs;
+  return limit > floor_us ? limit : floor_us;
+}
+
+uint32_t Mlx90393Driver::compute_period_ticks() const {
   // RM + SM in one step, the next RM once the conversion is done.
   const uint64_t sm_cmd_ns = mlx::i2c_transfer_ns(1, 1 + kRmXyBytes) + mlx::i2c_command_received_ns(1);
   const uint64_t ready_ns = sm_cmd_ns +
@@ -331,24 +340,46 @@ void Mlx90393Driver::do_init_step(I2cBus& bus) {
 }
 
 void Mlx90393Driver::do_stream_step(I2cBus& bus, FieldSample* out, bool* got) {
-  if (sm_outstanding_) {
-    const uint64_t rm_cmd_ns = now_us_ * 1000u + step_ns_ + mlx::i2c_command_received_ns(1);
-    if (rm_cmd_ns >= conv_end_ns_ + static_cast<uint64_t>(kReadyMarginUs) * 1000u) {
-      read_measurement(bus, out, got);
-    } else {
-      // Between samples: a NOP keeps a dead or stuck bus visible every tick.
-      const uint8_t nop = mlx::kCmdNop;
-      uint8_t st = 0;
-      if (!txn(bus, &nop, 1, &st, 1)) return;
-      if (st & mlx::kStatusRs) {
-        restart_after_reset();
-        return;
-      }
-      if ((st & mlx::kStatusError) || (st & kModeBits)) count_error();
+  if (!sm_outstanding_) {
+    restart_measurement(bus);
+    return;
+  }
+  const uint64_t rm_cmd_ns = now_us_ * 1000u + step_ns_ + mlx::i2c_command_received_ns(1);
+  if (rm_cmd_ns < conv_end_ns_ + static_cast<uint64_t>(kReadyMarginUs) * 1000u) {
+    // Between samples: a NOP keeps a dead or stuck bus visible every tick.
+    const uint8_t nop = mlx::kCmdNop;
+    uint8_t st = 0;
+    if (!txn(bus, &nop, 1, &st, 1)) return;
+    if (st & mlx::kStatusRs) {
+      restart_after_reset();
       return;
     }
+    if ((st & mlx::kStatusError) || (st & kModeBits)) count_error();
+    return;
   }
+  read_measurement(bus, out, got);
+  // The next SM right behind the RM keeps the pace (and is the timestamp's
+  // reference); after a lost conversion (RM said idle) too.
   if (state_ == State::kStreaming && !sm_outstanding_) start_measurement(bus);
+}
+
+void Mlx90393Driver::restart_measurement(I2cBus& bus) {
+  // After a rejected SM the chip may still be converting (an SM it accepted
+  // but answered badly, or one we lost track of): let that finish first, or
+  // every new SM would be rejected as busy.
+  const uint8_t nop = mlx::kCmdNop;
+  uint8_t st = 0;
+  if (!txn(bus, &nop, 1, &st, 1)) return;
+  if (st & mlx::kStatusRs) {
+    restart_after_reset();
+    return;
+  }
+  if ((st & mlx::kStatusError) || (st & kModeBits)) {
+    count_error();
+    return;
+  }
+  if (st & mlx::kStatusSm) return;
+  start_measurement(bus);
 }
 
 bool Mlx90393Driver::step(I2cBus& bus, uint64_t now_us, FieldSample* out) {

@@ -26,7 +26,7 @@
 //   timeout or bus error           -> kFaultSensorTimeout (the bus itself misbehaves)
 //   register/test-pattern mismatch -> kFaultSensorWrongId
 //   kErrorLimit ERROR answers in a row (or a failed init write) -> kFaultSensorError
-//   no changed X/Y pair for longer than stale_limit_ms (frozen data, or RM
+//   no changed X/Y pair for longer than stale_limit_us() (frozen data, or RM
 //   never ready) -> kFaultSensorStale
 // After a fault the driver retries the whole initialisation every kRetryUs;
 // the active bits clear with the first fresh (changed) sample after that.
@@ -83,8 +83,12 @@ class Mlx90393Driver {
   bool streaming() const { return state_ == State::kStreaming && faults_ == 0; }
   uint32_t samples() const { return samples_; }
   uint32_t reinits() const { return reinits_; }
-  uint32_t sample_period_ticks() const;
+  uint32_t sample_period_ticks() const { return period_ticks_; }
   float lsb_xy_ut() const;
+  // The age bound actually applied: stale_limit_ms, but at least one sample
+  // period plus one tick, so a slow OSR/DIG_FILT setting cannot fault on
+  // every sample.
+  uint32_t stale_limit_us() const;
 
   // Diagnostics.
   State state() const { return state_; }
@@ -102,17 +106,19 @@ class Mlx90393Driver {
   bool write_reg(I2cBus& bus, uint8_t reg, uint16_t value);
   bool read_reg(I2cBus& bus, uint8_t reg, uint16_t* value);
   bool start_measurement(I2cBus& bus);
+  void restart_measurement(I2cBus& bus);
   bool read_measurement(I2cBus& bus, FieldSample* out, bool* got);
   void do_init_step(I2cBus& bus);
   void do_stream_step(I2cBus& bus, FieldSample* out, bool* got);
   uint16_t conf0() const;
   uint16_t conf2() const;
-  uint32_t stale_limit_us() const { return static_cast<uint32_t>(stale_limit_ms_) * 1000u; }
+  uint32_t compute_period_ticks() const;
 
   SensorConfig cfg_;
   uint16_t stale_limit_ms_;
   uint8_t gain_;
   uint8_t res_;
+  uint32_t period_ticks_;
   State state_;
   uint32_t faults_;
 
