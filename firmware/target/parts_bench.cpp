@@ -149,10 +149,50 @@ void stretch(meeso::Mode mode, uint32_t ticks) {
   board->~ScenarioBoard();
 }
 
+// What one soft-float operation costs here (libgcc's Cortex-M3 routines plus
+// the call): volatile operands so every iteration really calls the routine.
+volatile float g_fa = 1.2345f;
+volatile float g_fb = -0.6789f;
+volatile float g_fr = 0.0f;
+volatile int32_t g_ir = 0;
+
+void float_op_costs() {
+  const uint32_t kN = 64;
+  uint32_t units[6];
+  uint32_t t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_fr = g_fa;  // loop + volatile traffic only
+  units[0] = instr::now() - t0;
+  t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_fr = g_fa + g_fb;
+  units[1] = instr::now() - t0;
+  t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_fr = g_fa * g_fb;
+  units[2] = instr::now() - t0;
+  t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_fr = g_fa / g_fb;
+  units[3] = instr::now() - t0;
+  t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_ir = static_cast<int32_t>(g_fa * 1000.0f);
+  units[4] = instr::now() - t0;
+  t0 = instr::now();
+  for (uint32_t i = 0; i < kN; ++i) g_fr = (g_fa < g_fb) ? g_fa : g_fb;
+  units[5] = instr::now() - t0;
+  const uint32_t base = instr::to_instructions(units[0]);
+  const char* const names[6] = {"", "add", "mul", "div", "mul+f2i", "compare"};
+  runner_io::Line l;
+  l.s("soft_float instructions per op (loop overhead removed):");
+  for (int k = 1; k < 6; ++k) {
+    const uint32_t v = instr::to_instructions(units[k]);
+    l.s(" ").s(names[k]).s("=").u(v > base ? (v - base + kN / 2) / kN : 0u);
+  }
+  runner_io::print(l.c_str());
+}
+
 }  // namespace
 
 void run() {
   if (instr::units_per_kinstr() == 0) return;
+  float_op_costs();
   for (int p = 0; p < kParts; ++p) g_acc[p] = Acc();
   stretch(meeso::Mode::kSquare, 3000);
   stretch(meeso::Mode::kSine, 3000);
