@@ -82,6 +82,8 @@ class Transport:
         self.stray_reply_callbacks: list[ReplyCallback] = []
         self.lost: ConnectionLost | None = None
         self._closing = threading.Event()
+        self._wake = threading.Event()
+        self.batch_s = 0.004
         self._thread = threading.Thread(
             target=self._reader, name=f"meeso-reader {port}", daemon=True
         )
@@ -105,6 +107,7 @@ class Transport:
         box: queue.SimpleQueue[Reply | ErrorReply | None] = queue.SimpleQueue()
         with self._pending_lock:
             self._pending[req_id] = box
+        self._wake.set()
         return box
 
     def forget(self, req_id: str) -> None:
@@ -147,6 +150,12 @@ class Transport:
             for raw in lines:
                 if raw:
                     self._dispatch(raw)
+            if self.telemetry_enabled.is_set() and not self._pending:
+                # While only telemetry flows, read in batches: one wake-up per few
+                # frames instead of per frame keeps the host's CPU share small. A
+                # request wakes us at once (expect() sets the event).
+                self._wake.wait(self.batch_s)
+                self._wake.clear()
 
     def _dispatch(self, raw: bytes) -> None:
         try:
@@ -195,6 +204,7 @@ class Transport:
     # ------------------------------------------------------------ closing ---
     def close(self) -> None:
         self._closing.set()
+        self._wake.set()
         if self._thread.is_alive() and threading.current_thread() is not self._thread:
             self._thread.join(timeout=1.0)
         with contextlib.suppress(Exception):
