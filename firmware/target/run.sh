@@ -57,7 +57,7 @@ HOST=(g++ -O2 "${COMMON[@]}" "${WARN[@]}")
 CORE_SRC=("$FW"/src/core/*.cpp)
 EMUL_SRC=("$FW/native/i2c_emul_bus.cpp" "$FW/native/mlx90393_emul.cpp")
 RUNNER_SRC=("$HERE/scenario_runner.cpp" "$HERE/scenarios.cpp" "$HERE/scenario_board.cpp"
-            "$HERE/runner_io.cpp" "$HERE/instr_counter.cpp" "$HERE/parts_bench.cpp")
+            "$HERE/runner_io.cpp" "$HERE/instr_counter.cpp" "$HERE/parts_bench.cpp" "$HERE/stack_probe.cpp")
 ARM_RT_SRC=("$HERE/startup.cpp" "$HERE/semihost.cpp")
 
 # compile <outdir> <compiler...> -- <sources...>: one object per source, in
@@ -187,6 +187,7 @@ do_bench() {
   echo "size image (core + stub board + startup + libgcc/newlib-nano it pulls in): text=$text data=$data bss=$bss"
   echo "baseline image (stub main + startup, no core): text=$btext data=$bdata bss=$bbss -> the core's own share: flash=$((flash - btext - bdata)) ram=$((ram - bdata - bbss))"
   echo "flash_bytes = text + data of the size image; ram_bytes = data + bss (static RAM; the stack is not included)"
+  echo "stack below the scenario loop (tick + service + the emulator's frames under the driver): max $(sed -n 's/.* stack_bytes_max=\([0-9]*\).*/\1/p' <<<"$total") bytes (informative)"
   local verdict="within"
   if [ "$tmax" -gt 3000 ] || [ "$flash" -gt 32768 ] || [ "$ram" -gt 8192 ]; then verdict="OVER"; fi
   echo "budget (max 3000 instructions/tick, 32 KB flash, 8 KB RAM): $verdict"

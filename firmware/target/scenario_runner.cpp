@@ -18,6 +18,7 @@
 #include "runner_io.h"
 #include "scenario_board.h"
 #include "scenarios.h"
+#include "stack_probe.h"
 
 namespace {
 
@@ -80,7 +81,10 @@ void put_dac_line(uint16_t code, bool amp) {
   runner_io::write(line, sizeof(line));
 }
 
+uint32_t g_stack_max = 0;
+
 bool run_one(const scenario::Scenario& sc, bool counting) {
+  stack_probe::paint();
   scenario::ScenarioBoard* board = new (g_board_mem) scenario::ScenarioBoard(sc.seed);
   board->field().reset(sc.seed, sc.freq_hz, sc.noise_ut);
   meeso::Firmware* fw = new (g_fw_mem) meeso::Firmware(*board);
@@ -215,6 +219,9 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
     b.s(" tick_mean=").u(tick_stats.mean()).s(" service_cmd_max=").u(service_cmd.max);
     b.s(" service_cmd_mean=").u(service_cmd.mean()).s(" service_idle_max=").u(service_idle.max);
     b.s(" service_idle_mean=").u(service_idle.mean());
+    const uint32_t stack = stack_probe::depth();
+    if (stack > g_stack_max) g_stack_max = stack;
+    b.s(" stack_bytes=").u(stack);
     runner_io::print(b.c_str());
   }
   fw->~Firmware();
@@ -247,7 +254,7 @@ int main() {
     Line s;
     s.s("bench_total tick_max=").u(g_tick_all.max).s(" tick_mean=").u(g_tick_all.mean());
     s.s(" service_cmd_max=").u(g_service_cmd_all.max).s(" service_cmd_mean=").u(g_service_cmd_all.mean());
-    s.s(" service_idle_max=").u(g_service_idle_all.max);
+    s.s(" service_idle_max=").u(g_service_idle_all.max).s(" stack_bytes_max=").u(g_stack_max);
     runner_io::print(s.c_str());
   }
   Line done;
