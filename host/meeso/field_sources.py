@@ -48,6 +48,19 @@ class RotatingDipole:
         ox, oy, oz = self.offset_ut
         return (2.0 * self.k_ut * math.cos(theta) + ox, self.k_ut * math.sin(theta) + oy, oz)
 
+    def calibration_params(self) -> dict[str, float]:
+        """The cal.* that make the firmware read this magnet's angle (from the geometry)."""
+        ox, oy, _ = self.offset_ut
+        return {
+            "cal.offset_x_ut": ox,
+            "cal.offset_y_ut": oy,
+            "cal.w_xx": 1.0 / (2.0 * self.k_ut),
+            "cal.w_xy": 0.0,
+            "cal.w_yx": 0.0,
+            "cal.w_yy": 1.0 / self.k_ut,
+            "cal.zero_rad": 0.0,
+        }
+
 
 class CallableSource:
     """Wraps a bare `field_at(t_s)` callable (true angle unknown: NaN)."""
@@ -61,6 +74,18 @@ class CallableSource:
 
     def magnet_angle_rad(self, t_s: float) -> float:
         return math.nan
+
+
+def calibration_params(source: object) -> dict[str, float] | None:
+    """The source's geometric calibration as cal.* parameters, if it knows one."""
+    fn = getattr(source, "calibration_params", None)
+    if callable(fn):
+        return dict(fn())
+    cal = getattr(source, "calibration", None)  # meeso_sim.bench_model.BenchModel
+    if callable(cal):
+        params = cal().as_params()
+        return {str(k): float(v) for k, v in params.items()}
+    return None
 
 
 def as_source(obj: FieldSource | Callable[[float], FieldTuple] | None) -> FieldSource:
@@ -79,7 +104,7 @@ def load_source(name: str) -> FieldSource:
         return RotatingDipole()
     if name == "sim":
         try:
-            from meeso_sim import bench_model  # type: ignore[import-not-found]
+            from meeso_sim import bench_model
         except ImportError as exc:
             raise UsageError(f"the simulator's bench model is not available ({exc})") from exc
         for attr in ("BenchModel", "default_model", "default"):

@@ -34,7 +34,7 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .field_sources import FieldSource, FieldTuple, as_source, load_source
+from .field_sources import FieldSource, FieldTuple, as_source, calibration_params, load_source
 from .native import NativeFirmware, NativeState
 
 T = TypeVar("T")
@@ -77,6 +77,33 @@ class VirtualBench:
         self.error: BaseException | None = None
         self._running = False
         self._loop_ident: int | None = None
+
+    def configure(self, params: dict[str, float | int | str]) -> None:
+        """Set parameters through the serial protocol, as a host would (before start())."""
+        from .rig import format_value
+
+        if self._running:
+            raise RuntimeError("configure() before start(); afterwards use a Rig")
+        for name, value in params.items():
+            line = f"set {name} {format_value(value)}"
+            for _ in range(20):
+                reply = self.fw.command(line)
+                if "E_BUSY" not in reply:
+                    break
+                self.fw.step(1)
+            if not reply.startswith("ok"):
+                raise RuntimeError(f"the firmware refused {line!r}: {reply}")
+            self.fw.step(1)  # let the tick adopt it
+        self.fw.tx_read(1 << 16)  # those replies were ours, not the host's
+        self.ticks = self.fw.get_state().tick  # keep the true angle on the device's clock
+
+    def calibrate_from_source(self) -> bool:
+        """Load the field source's geometric calibration (cal.*), if it has one."""
+        params = calibration_params(self.source)
+        if params is None:
+            return False
+        self.configure(dict(params))
+        return True
 
     @property
     def port(self) -> str:
@@ -298,10 +325,12 @@ class BenchClient:
 
 
 def spawn_bench_process(
-    *, control: Path | None = None, source: str = "dipole", seed: int = 1
+    *, control: Path | None = None, source: str = "dipole", seed: int = 1, calibrated: bool = False
 ) -> tuple[subprocess.Popen[str], str]:
     """Start `python -m meeso.vbench` and return (process, pty path)."""
     cmd = [sys.executable, "-m", "meeso.vbench", "--source", source, "--seed", str(seed)]
+    if calibrated:
+        cmd.append("--calibrated")
     if control is not None:
         cmd += ["--control", str(control)]
     proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, text=True)
@@ -319,14 +348,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--control", help="JSON-lines control socket path (faults, true angle)")
     ap.add_argument("--source", default="dipole", help="field source: dipole (default) or sim")
     ap.add_argument("--seed", type=int, default=1)
+    ap.add_argument("--calibrated", action="store_true", help=CALIBRATED_HELP)
     args = ap.parse_args(argv)
-    return run_bench_process(args.source, args.seed, args.link, args.control)
+    return run_bench_process(
+        args.source, args.seed, args.link, args.control, calibrated=args.calibrated
+    )
+
+
+CALIBRATED_HELP = "start with the field source's geometric cal.* loaded (else firmware defaults)"
 
 
 def run_bench_process(
-    source: str, seed: int, link: str | None, control: str | None, *, announce: bool = True
+    source: str,
+    seed: int,
+    link: str | None,
+    control: str | None,
+    *,
+    announce: bool = True,
+    calibrated: bool = False,
 ) -> int:
     bench = VirtualBench(load_source(source), seed=seed, link_path=link)
+    if calibrated and not bench.calibrate_from_source():
+        print(f"note: the {source!r} field source has no calibration to load", file=sys.stderr)
     if control:
         serve_control(bench, Path(control))
     signal.signal(signal.SIGTERM, lambda *_: bench._stop.set())

@@ -3,6 +3,7 @@ no board / several boards / busy port / timeout / protocol mismatch / lost port.
 
 from __future__ import annotations
 
+import math
 import os
 import pty
 import threading
@@ -271,3 +272,25 @@ def test_never_1200_baud() -> None:
 
     with pytest.raises(meeso.UsageError, match="erases"):
         open_serial("loop://", baudrate=1200)
+
+
+@pytest.mark.parametrize("source", ["dipole", "sim"])
+def test_calibrated_bench_reads_the_true_magnet_angle(source: str, native_lib: str) -> None:
+    from meeso.field_sources import load_source
+
+    bench = VirtualBench(load_source(source), seed=6)
+    assert bench.calibrate_from_source()
+    bench.start()
+    try:
+        with meeso.connect(bench.port) as rig:
+            assert _wait(lambda: rig.status().lock == "locked", 6.0)
+            errs = []
+            for _ in range(5):
+                st = rig.status()
+                truth = bench.source.magnet_angle_rad((st.tick + 1) * 1e-3)
+                errs.append(abs(math.remainder(st.theta_rad - truth, 2 * math.pi)))
+            assert max(errs) < 0.06, errs
+            # the frequency estimate settles on the magnet's 1 Hz within a turn or two
+            assert _wait(lambda: abs(rig.status().freq_hz - 1.0) < 0.01, 4.0)
+    finally:
+        bench.stop()

@@ -17,6 +17,8 @@ from typing import Any
 from ..errors import UsageError
 from .common import EXIT_OK, emit
 
+CALIBRATED_HELP = "start with the field source's geometric cal.* loaded (else firmware defaults)"
+
 
 def _sim(module: str) -> ModuleType:
     try:
@@ -40,7 +42,9 @@ def cmd_bench(args: argparse.Namespace) -> int:
         "`meeso info --port <path>`.",
         file=sys.stderr,
     )
-    return run_bench_process(args.source, args.seed, args.link, args.control)
+    return run_bench_process(
+        args.source, args.seed, args.link, args.control, calibrated=args.calibrated
+    )
 
 
 def cmd_bench_run(args: argparse.Namespace) -> int:
@@ -126,6 +130,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     )
     p.add_argument("--source", default="dipole", help="field source: dipole (default) or sim")
     p.add_argument("--seed", type=int, default=1, help="emulator noise and boot-id seed")
+    p.add_argument("--calibrated", action="store_true", help=CALIBRATED_HELP)
     p.set_defaults(func=cmd_bench)
     bsub = p.add_subparsers(dest="bench_cmd", metavar="{run}")
     r = bsub.add_parser(
