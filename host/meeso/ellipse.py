@@ -47,7 +47,8 @@ def _whiten(
     x: npt.NDArray[np.float64],
     y: npt.NDArray[np.float64],
 ) -> npt.NDArray[np.float64]:
-    return w @ np.vstack([x - c[0], y - c[1]])
+    out: npt.NDArray[np.float64] = w @ np.vstack([x - c[0], y - c[1]])
+    return out
 
 
 def fit_ellipse(bx_ut: npt.ArrayLike, by_ut: npt.ArrayLike, *, outlier: float = 0.25) -> EllipseFit:

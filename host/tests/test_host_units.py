@@ -137,3 +137,15 @@ def test_flash_with_arduino_cli(monkeypatch: pytest.MonkeyPatch) -> None:
     assert cmd[:2] == ["arduino-cli", "upload"] and "--port" in cmd and "/dev/ttyACM0" in cmd
     with pytest.raises(FlashError, match="exit code 3"):
         flash("/dev/ttyACM0", say=lambda m: None, run=lambda c: 3)
+
+
+def test_cli_flash_without_tools(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from meeso.cli.main import main
+
+    monkeypatch.setattr("shutil.which", lambda name: None)
+    assert main(["flash", "--port", "/dev/ttyACM9"]) == 1
+    assert "neither arduino-cli nor bossac" in capsys.readouterr().err
+    assert main(["flash", "--port", "/dev/ttyACM9", "--tool", "bossac"]) == 1
+    assert "bossac is not installed" in capsys.readouterr().err

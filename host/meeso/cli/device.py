@@ -8,8 +8,8 @@ from dataclasses import asdict
 from typing import Any
 
 from ..ports import list_ports
-from ..protocol import fault_names
-from ..rig import Reply, Rig
+from ..protocol import Reply, fault_names
+from ..rig import Rig
 from .common import EXIT_OK, connect, emit
 
 

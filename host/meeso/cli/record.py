@@ -37,7 +37,9 @@ def cmd_stream(args: argparse.Namespace) -> int:
         ident = rig.identify()
         params = rig.params()
         stream = rig.stream(args.rate, duration_s=args.duration)
-        log = CsvLog(out, identity=ident, params=params, rate_hz=stream.rate_hz, port=args.port)
+        log = CsvLog(
+            out, identity=ident, params=params, rate_hz=stream.rate_hz, port=rig.transport.port
+        )
         t0 = time.monotonic()
         next_report = t0 + 1.0
         # Ctrl-C sets a flag instead of raising mid-row, so the log stays whole.
