@@ -66,6 +66,7 @@ class Firmware : private CommandTarget {
   uint32_t rx_drops() const { return rx_drops_; }
   uint32_t samples() const { return driver_.samples(); }
   uint32_t ticks() const { return tick_count_; }
+  const FieldSample& last_sample() const { return last_; }
   float bx_ut() const { return last_.bx_ut; }
   float by_ut() const { return last_.by_ut; }
   bool amp_enabled() const { return amp_on_; }
