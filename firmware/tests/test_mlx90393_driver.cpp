@@ -369,6 +369,23 @@ TEST(MlxDriverFault, WrongDeviceAtBootNeverStreams) {
   EXPECT_GT(r.ticks_to_healthy_sample(100), 0);
 }
 
+TEST(MlxDriverFault, UserRegisterProbeMismatchIsWrongDevice) {
+  // Registers 0..2 read back fine, but the free user word 0x0A does not hold
+  // what was written: not the device the driver thinks it is.
+  Rig r;
+  FilterBus* f = &r.filter;
+  r.filter.mutate = [f](uint8_t cmd, uint8_t* rx, uint8_t) {
+    if (cmd == mlx::kCmdRr && f->last_tx.size() >= 2 && f->last_tx[1] == mlx::reg_addr_byte(0x0A)) {
+      rx[2] ^= 0x01;
+    }
+  };
+  const int t = r.ticks_to_fault(kFaultSensorWrongId, 20);
+  ASSERT_GT(t, 0);
+  EXPECT_LE(t, 6);
+  r.filter.mutate = nullptr;
+  EXPECT_GT(r.ticks_to_healthy_sample(100), 0);
+}
+
 TEST(MlxDriverFault, WrongDeviceMidStreamIsCaught) {
   Rig r;
   warm_up(r);

@@ -25,10 +25,12 @@ class FilterBus : public I2cBus {
   std::function<I2cStatus(uint8_t cmd)> force_status;  // return kOk to pass through
   std::vector<uint8_t> commands;                       // first byte of every transfer
   std::vector<uint64_t> start_ns;                      // its bus start time (with `timing`)
+  std::vector<uint8_t> last_tx;                        // the bytes of the current transfer
   I2cStatus transfer(uint8_t addr7, const uint8_t* tx, uint8_t tx_len, uint8_t* rx,
                      uint8_t rx_len) override {
     const uint8_t cmd = tx_len > 0 ? tx[0] : 0xFF;
     commands.push_back(cmd);
+    last_tx.assign(tx, tx + tx_len);
     if (force_status) {
       const I2cStatus forced = force_status(cmd);
       if (forced != I2cStatus::kOk) {

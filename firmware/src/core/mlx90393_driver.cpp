@@ -39,7 +39,7 @@ Mlx90393Driver::Mlx90393Driver()
       reset_ns_(0),
       fault_us_(0),
       sm_outstanding_(false),
-      t_cmd_ns_(0),
+      t_sample_us_(0),
       conv_end_ns_(0),
       errors_in_row_(0),
       age_armed_(false),
@@ -214,8 +214,15 @@ bool Mlx90393Driver::start_measurement(I2cBus& bus) {
     count_error();  // SM not accepted; tried again next step
     return false;
   }
-  t_cmd_ns_ = now_us_ * 1000u + offset_ns + mlx::i2c_command_received_ns(1);
-  conv_end_ns_ = t_cmd_ns_ +
+  // Offsets from this step's start fit 32 bits, so the rounding to us is a
+  // 32-bit divide (one instruction on the Cortex-M3), not a 64-bit library call.
+  const uint32_t cmd_ns = offset_ns + mlx::i2c_command_received_ns(1);
+  const uint32_t mid_ns = cmd_ns + (mlx::conversion_start_us(cfg_.osr, cfg_.dig_filt, 0, mlx::kAxisXY,
+                                                             mlx::kAxisX) +
+                                    mlx::tconvm_us(cfg_.osr, cfg_.dig_filt)) *
+                                       1000u;
+  t_sample_us_ = now_us_ + (mid_ns + 500u) / 1000u;
+  conv_end_ns_ = now_us_ * 1000u + cmd_ns +
                  static_cast<uint64_t>(mlx::sm_time_us(cfg_.osr, cfg_.dig_filt, 0, mlx::kAxisXY)) * 1000u;
   sm_outstanding_ = true;
   return true;
@@ -253,16 +260,13 @@ bool Mlx90393Driver::read_measurement(I2cBus& bus, FieldSample* out, bool* got) 
     faults_ = 0;  // a recovered sensor: fresh data after a successful initialisation
   }
   if (faults_ != 0) return true;  // frozen data while recovering are not samples
-  const uint32_t mid_us =
-      mlx::conversion_start_us(cfg_.osr, cfg_.dig_filt, 0, mlx::kAxisXY, mlx::kAxisX) +
-      mlx::tconvm_us(cfg_.osr, cfg_.dig_filt);
   const float lsb = lsb_xy_ut();
   if (out != nullptr) {
     out->raw_x = x;
     out->raw_y = y;
     out->bx_ut = static_cast<float>(x) * lsb;
     out->by_ut = static_cast<float>(y) * lsb;
-    out->t_us = (t_cmd_ns_ + static_cast<uint64_t>(mid_us) * 1000u + 500u) / 1000u;
+    out->t_us = t_sample_us_;
   }
   ++samples_;
   *got = true;

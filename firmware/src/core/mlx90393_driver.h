@@ -129,7 +129,7 @@ class Mlx90393Driver {
   uint64_t fault_us_;  // when the last fault was raised
 
   bool sm_outstanding_;
-  uint64_t t_cmd_ns_;     // when the chip had the outstanding SM
+  uint64_t t_sample_us_;  // timestamp of the outstanding SM's sample
   uint64_t conv_end_ns_;  // its data-ready time
   uint8_t errors_in_row_;
 
