@@ -145,5 +145,92 @@ TEST(Fastmath, IsFinite) {
   EXPECT_FALSE(is_finite(std::numeric_limits<float>::quiet_NaN()));
 }
 
+// ---- binary angles ----------------------------------------------------------
+
+double bam_rad(uint32_t b) { return b * (2.0 * M_PI / 4294967296.0); }
+
+TEST(FastmathBam, RadToBamAndBackAnyRange) {
+  double worst = 0;
+  for (int i = -300000; i <= 300000; ++i) {
+    float x = static_cast<float>(i) * 3.3e-4f;  // about +-99 rad: both paths
+    double ref = std::fmod(static_cast<double>(x), 2.0 * M_PI);
+    if (ref < 0) ref += 2.0 * M_PI;
+    double d = std::fabs(bam_rad(rad_to_bam(x)) - ref);
+    d = std::min(d, 2.0 * M_PI - d);
+    worst = std::max(worst, d / std::max(1.0, std::fabs(static_cast<double>(x))));
+    float back = bam_to_rad(rad_to_bam(x));
+    ASSERT_GE(back, 0.0f);
+    ASSERT_LT(back, kTwoPi);
+  }
+  EXPECT_LT(worst, 2e-7);
+  EXPECT_EQ(rad_to_bam(std::numeric_limits<float>::quiet_NaN()), 0u);
+  EXPECT_EQ(rad_to_bam(std::numeric_limits<float>::infinity()), 0u);
+  EXPECT_EQ(rad_to_bam(kPi), 0x80000000u);
+  EXPECT_EQ(bam_to_rad(0xffffffffu) < kTwoPi, true);
+  EXPECT_NEAR(bam_to_rad(0x40000000u), M_PI / 2, 1e-6);
+}
+
+TEST(FastmathBam, DegToBam) {
+  const float degs[] = {0.0f, 90.0f, -90.0f, 270.0f, 360.0f, -360.0f, 45.5f, 2047.0f, 5000.0f, -7200.25f};
+  for (float d : degs) {
+    double ref = std::fmod(static_cast<double>(d), 360.0);
+    if (ref < 0) ref += 360.0;
+    double got = deg_to_bam(d) * (360.0 / 4294967296.0);
+    double e = std::fabs(got - ref);
+    e = std::min(e, 360.0 - e);
+    EXPECT_LT(e, 1e-5 * std::max(1.0, std::fabs(static_cast<double>(d)))) << d;
+  }
+  EXPECT_EQ(deg_to_bam(90.0f), 0x40000000u);
+  EXPECT_EQ(deg_to_bam(std::numeric_limits<float>::quiet_NaN()), 0u);
+}
+
+TEST(FastmathBam, SinCosQ30Within1e6) {
+  double worst = 0;
+  for (uint64_t i = 0; i < (1u << 20); ++i) {
+    uint32_t b = static_cast<uint32_t>(i << 12) + 977u;
+    double ref_s = std::sin(bam_rad(b)), ref_c = std::cos(bam_rad(b));
+    worst = std::max(worst, std::fabs(bam_sin_q30(b) / 1073741824.0 - ref_s));
+    worst = std::max(worst, std::fabs(bam_cos_q30(b) / 1073741824.0 - ref_c));
+  }
+  std::printf("bam_sin_q30/bam_cos_q30 max error %.3g\n", worst);
+  EXPECT_LT(worst, 1e-6);
+  EXPECT_EQ(bam_sin_q30(0), 0);
+  EXPECT_NEAR(bam_sin_q30(0x40000000u), 1 << 30, 1200);
+  EXPECT_NEAR(bam_sin_q30(0xC0000000u), -(1 << 30), 1200);
+}
+
+TEST(FastmathBam, Atan2BamWithin5e5AllQuadrantsAndScales) {
+  double worst = 0;
+  const float radii[] = {1e-30f, 1e-4f, 1.0f, 3.0f, 1e6f, 1e30f};
+  for (float r : radii) {
+    for (int i = 0; i < 50000; ++i) {
+      double a = -M_PI + (2.0 * M_PI) * (i + 0.5) / 50000.0;
+      float x = static_cast<float>(r * std::cos(a)), y = static_cast<float>(r * std::sin(a));
+      double ref = std::atan2(static_cast<double>(y), static_cast<double>(x));
+      double got = bam_rad(atan2_bam(y, x));
+      double d = std::fabs(std::remainder(got - ref, 2.0 * M_PI));
+      worst = std::max(worst, d);
+    }
+  }
+  std::printf("atan2_bam max error %.3g rad\n", worst);
+  EXPECT_LT(worst, 5e-5);
+  const float nan = std::numeric_limits<float>::quiet_NaN();
+  const float inf = std::numeric_limits<float>::infinity();
+  EXPECT_EQ(atan2_bam(0.0f, 0.0f), 0u);
+  EXPECT_EQ(atan2_bam(nan, 1.0f), 0u);
+  EXPECT_EQ(atan2_bam(1.0f, inf), 0u);
+  EXPECT_EQ(atan2_bam(0.0f, -1.0f), 0x80000000u);
+  EXPECT_EQ(atan2_bam(1.0f, 0.0f), 0x40000000u);
+  EXPECT_EQ(atan2_bam(-1.0f, 0.0f), 0xC0000000u);
+  EXPECT_EQ(atan2_bam(-1e-3f, 1e30f), 0u);  // tiny against huge: along +x
+}
+
+TEST(FastmathBam, FiniteBits) {
+  EXPECT_TRUE(finite_bits(0.0f));
+  EXPECT_TRUE(finite_bits(-3e38f));
+  EXPECT_FALSE(finite_bits(std::numeric_limits<float>::infinity()));
+  EXPECT_FALSE(finite_bits(std::numeric_limits<float>::quiet_NaN()));
+}
+
 }  // namespace
 }  // namespace meeso

@@ -8,14 +8,22 @@
 // instructions, a divide ~150), so the fast paths below avoid floor/divide
 // where the argument is known to be within a turn or two.
 //
+// The tick's hot path works on binary angles (BAM: uint32, 2^32 = one turn):
+// wrapping is free (integer overflow), and integer multiply/divide are single
+// cycle-ish on the Cortex-M3, where a soft-float op is ~50 instructions. Float
+// radians appear only at the public interfaces.
+//
 // Polynomial coefficients were fitted for this project (iteratively reweighted
 // least squares towards minimax, evaluated in float):
 //   sin: odd degree 7 on [-pi/2, pi/2], max error ~6e-7
 //   atan: odd degree 9 on [0, 1],        max error ~1.2e-5 rad
+//   BAM sine: sin(pi/2 z), odd degree 7 in z on [-1, 1], Q30, ~6e-7
+//   BAM atan: odd degree 11 on [0, 1], in BAM units, ~1.7e-6 rad
 #ifndef MEESO_CORE_FASTMATH_H
 #define MEESO_CORE_FASTMATH_H
 
 #include <stdint.h>
+#include <string.h>
 
 namespace meeso {
 
@@ -141,6 +149,116 @@ inline float sqrt_newton(float x) {
   }
   for (int i = 0; i < 6; ++i) g = 0.5f * (g + x / g);
   return g;
+}
+
+// ---- binary angles ----------------------------------------------------------
+
+inline uint32_t float_bits(float f) {
+  uint32_t u;
+  memcpy(&u, &f, sizeof(u));
+  return u;
+}
+
+// Finite test on the bit pattern (no float compare call on the Due).
+inline bool finite_bits(float f) { return (float_bits(f) & 0x7f800000u) != 0x7f800000u; }
+
+static const float kRadToBam28 = 42722829.7f;              // 2^28 / 2pi
+static const float kBamToRad24 = kTwoPi / 16777216.0f;     // 2pi / 2^24 (exact scaling)
+static const float kDegToBam28 = 745654.044f;              // 2^28 / 360
+static const uint32_t kBamHalfTurn = 0x80000000u;
+static const uint32_t kBamQuarterTurn = 0x40000000u;
+
+// Radians (any finite value) -> BAM; non-finite -> 0. 28 bits of the turn are
+// kept (2.3e-8 rad). The fast path covers |rad| < 50 (~8 turns), where the
+// scaled value fits an int32; the bit-pattern test avoids a float compare.
+inline uint32_t rad_to_bam(float rad) {
+  uint32_t mag = float_bits(rad) & 0x7fffffffu;
+  if (mag >= 0x42480000u) {  // |rad| >= 50.0f, or not finite
+    if (mag >= 0x7f800000u) return 0;
+    rad = wrap_2pi(rad);
+  }
+  return static_cast<uint32_t>(static_cast<int32_t>(rad * kRadToBam28)) << 4;
+}
+
+// Degrees (any finite value) -> BAM, as rad_to_bam; fast path |deg| < 2048.
+inline uint32_t deg_to_bam(float deg) {
+  uint32_t mag = float_bits(deg) & 0x7fffffffu;
+  if (mag >= 0x45000000u) {  // |deg| >= 2048.0f, or not finite
+    if (mag >= 0x7f800000u) return 0;
+    return rad_to_bam(deg * kDegToRad);
+  }
+  return static_cast<uint32_t>(static_cast<int32_t>(deg * kDegToBam28)) << 4;
+}
+
+// BAM -> radians in [0, 2pi) (24 bits of the turn: 3.7e-7 rad).
+inline float bam_to_rad(uint32_t b) {
+  return static_cast<float>(static_cast<int32_t>(b >> 8)) * kBamToRad24;
+}
+
+inline int32_t mul_q30(int32_t a, int32_t b) {
+  return static_cast<int32_t>((static_cast<int64_t>(a) * b) >> 30);
+}
+
+// sin of a binary angle, Q30 (2^30 = 1.0).
+inline int32_t bam_sin_q30(uint32_t b) {
+  // As signed, b is the angle in [-pi, pi) with pi = 2^31; fold onto
+  // [-pi/2, pi/2] (sin(pi - x) = sin(x)), where z = x / (pi/2) is Q30.
+  int64_t x = static_cast<int32_t>(b);
+  if (x > static_cast<int64_t>(kBamQuarterTurn)) {
+    x = static_cast<int64_t>(kBamHalfTurn) - x;
+  } else if (x < -static_cast<int64_t>(kBamQuarterTurn)) {
+    x = -static_cast<int64_t>(kBamHalfTurn) - x;
+  }
+  int32_t z = static_cast<int32_t>(x);
+  int32_t z2 = mul_q30(z, z);
+  int32_t p = -4652625;
+  p = mul_q30(p, z2) + 85291977;
+  p = mul_q30(p, z2) + -693522166;
+  p = mul_q30(p, z2) + 1686624005;
+  return mul_q30(p, z);
+}
+
+inline int32_t bam_cos_q30(uint32_t b) { return bam_sin_q30(b + kBamQuarterTurn); }
+
+// atan(t) in BAM for t = t_q16 / 2^16 in [0, 1]: [0, 2^29].
+inline uint32_t atan_bam_q16_(uint32_t t_q16) {
+  int32_t t = static_cast<int32_t>(t_q16 << 14);  // Q30
+  int32_t t2 = mul_q30(t, t);
+  int32_t p = -8010781;
+  p = mul_q30(p, t2) + 35987870;
+  p = mul_q30(p, t2) + -79585073;
+  p = mul_q30(p, t2) + 132297470;
+  p = mul_q30(p, t2) + -227369414;
+  p = mul_q30(p, t2) + 683549703;
+  return static_cast<uint32_t>(mul_q30(p, t));
+}
+
+// atan2(y, x) as a binary angle, from the float bit patterns: the two
+// mantissas are aligned to a common exponent as 16-bit integers (the larger
+// in [2^15, 2^16)), so the only divide is a hardware integer one. Accuracy
+// ~3e-5 rad (16-bit operands). (0, 0), NaN or inf inputs -> 0; denormals
+// count as 0.
+inline uint32_t atan2_bam(float y, float x) {
+  uint32_t ux = float_bits(x), uy = float_bits(y);
+  int32_t ex = static_cast<int32_t>((ux >> 23) & 0xffu);
+  int32_t ey = static_cast<int32_t>((uy >> 23) & 0xffu);
+  if (ex == 0xff || ey == 0xff) return 0;
+  uint32_t mx = ex ? ((ux & 0x7fffffu) | 0x800000u) : 0u;
+  uint32_t my = ey ? ((uy & 0x7fffffu) | 0x800000u) : 0u;
+  int32_t e = ex > ey ? ex : ey;
+  if (e == 0) return 0;
+  int32_t sx = e - ex + 8, sy = e - ey + 8;
+  uint32_t ax = sx < 32 ? mx >> sx : 0u;
+  uint32_t ay = sy < 32 ? my >> sy : 0u;
+  uint32_t r;
+  if (ay <= ax) {
+    r = atan_bam_q16_((ay << 16) / ax);
+  } else {
+    r = kBamQuarterTurn - atan_bam_q16_((ax << 16) / ay);
+  }
+  if (ux >> 31) r = kBamHalfTurn - r;  // x < 0
+  if (uy >> 31) r = 0u - r;            // y < 0
+  return r;
 }
 
 }  // namespace meeso

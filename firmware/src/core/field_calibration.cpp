@@ -6,6 +6,14 @@ namespace meeso {
 
 namespace {
 
+uint32_t whitened_bam(const CalConfig& cal, float bx_ut, float by_ut) {
+  float dx = bx_ut - cal.offset_x_ut;
+  float dy = by_ut - cal.offset_y_ut;
+  float vx = cal.w_xx * dx + cal.w_xy * dy;
+  float vy = cal.w_yx * dx + cal.w_yy * dy;
+  return atan2_bam(vy, vx);
+}
+
 float whitened_angle(const CalConfig& cal, float bx_ut, float by_ut) {
   float dx = bx_ut - cal.offset_x_ut;
   float dy = by_ut - cal.offset_y_ut;
@@ -16,8 +24,12 @@ float whitened_angle(const CalConfig& cal, float bx_ut, float by_ut) {
 
 }  // namespace
 
+uint32_t field_angle_bam(const CalConfig& cal, float bx_ut, float by_ut) {
+  return whitened_bam(cal, bx_ut, by_ut) + rad_to_bam(cal.zero_rad);
+}
+
 float field_angle_rad(const CalConfig& cal, float bx_ut, float by_ut) {
-  return wrap_2pi(cal.zero_rad + whitened_angle(cal, bx_ut, by_ut));
+  return bam_to_rad(field_angle_bam(cal, bx_ut, by_ut));
 }
 
 void CalMoments::reset() {

@@ -21,7 +21,12 @@
 
 namespace meeso {
 
+// [0, 2pi). The tick's version: float only for the whitening (8 ops), the
+// angle itself in integer binary angles (see fastmath.h).
 float field_angle_rad(const CalConfig& cal, float bx_ut, float by_ut);
+// The same angle as a binary angle (2^32 = one turn), for
+// PhaseTracker::on_sample_bam() without the float round trip.
+uint32_t field_angle_bam(const CalConfig& cal, float bx_ut, float by_ut);
 
 // Sample moments of (bx, by) accumulated about the first sample (keeps float
 // sums well conditioned with a large background field).

@@ -50,12 +50,10 @@ bool OutputStage::calibration_valid(const OutputConfig& c) {
   return lo <= half && hi >= -half;
 }
 
-float OutputStage::code_float_(float volts) const {
-  return code_a_ + (volts - volts_a_) * inv_slope_;
-}
+float OutputStage::code_float_(float volts) const { return volts * inv_slope_ + code_at_0v_; }
 
 float OutputStage::volts_for(uint16_t code) const {
-  return volts_a_ + (static_cast<float>(code) - code_a_) * slope_v_;
+  return static_cast<float>(code) * slope_v_ + volts_at_code0_;
 }
 
 void OutputStage::configure(const OutputConfig& in) {
@@ -65,7 +63,11 @@ void OutputStage::configure(const OutputConfig& in) {
   slope_v_ = (c.cal_volts_b - c.cal_volts_a) /
              (static_cast<float>(c.cal_code_b) - static_cast<float>(c.cal_code_a));
   inv_slope_ = 1.0f / slope_v_;
+  // Intercepts, so the tick's maps are one multiply and one add each.
+  code_at_0v_ = code_a_ - volts_a_ * inv_slope_;
+  volts_at_code0_ = volts_a_ - code_a_ * slope_v_;
   limit_v_ = c.limit_v < kHardLimitV ? c.limit_v : kHardLimitV;
+  limit_bits_ = float_bits(limit_v_);
 
   zero_code_ = static_cast<uint16_t>(clamp_code(round_to_int(code_float_(0.0f))));
 
@@ -96,11 +98,23 @@ void OutputStage::configure(const OutputConfig& in) {
 }
 
 uint16_t OutputStage::code_for(float volts, float* applied_v) const {
+  // NaN -> 0 V and the +-limit clamp on the bit pattern: for IEEE floats the
+  // magnitude bits order like the magnitudes (inf included), and integer
+  // compares are free where float compares are library calls.
+  uint32_t bits = float_bits(volts);
+  uint32_t mag = bits & 0x7fffffffu;
   float v = volts;
-  if (!(v == v)) v = 0.0f;
-  if (v > limit_v_) v = limit_v_;
-  if (v < -limit_v_) v = -limit_v_;
-  int32_t code = round_to_int(code_float_(v));
+  if (mag > 0x7f800000u) {
+    v = 0.0f;
+  } else if (mag > limit_bits_) {
+    v = (bits >> 31) ? -limit_v_ : limit_v_;
+  }
+  // |v| <= 3 V keeps code_f within a valid calibration's reach; clamping it
+  // to [-1, 4096] first makes the biased truncation below a floor(x + 0.5).
+  float code_f = code_float_(v);
+  if (code_f < -1.0f) code_f = -1.0f;
+  if (code_f > 4096.0f) code_f = 4096.0f;
+  int32_t code = static_cast<int32_t>(code_f + 1.5f) - 1;
   if (code < lo_code_) code = lo_code_;
   if (code > hi_code_) code = hi_code_;
   uint16_t out = static_cast<uint16_t>(code);

@@ -53,7 +53,10 @@ class OutputStage {
   float volts_a_;
   float slope_v_;       // volts per code
   float inv_slope_;     // codes per volt
+  float code_at_0v_;    // code_float_(0)
+  float volts_at_code0_;
   float limit_v_;       // min(limit_v, 3)
+  uint32_t limit_bits_; // its bit pattern
   uint16_t zero_code_;  // nearest code to 0 V
   uint16_t lo_code_;    // allowed code interval
   uint16_t hi_code_;

@@ -14,6 +14,9 @@
 //          the bit k ticks ago is 1 (delay.invert flips the bit).
 // SINE and SQUARE give 0 V until the tracker is locked; DELAY gives 0 V until
 // k ticks with a sample have been pushed since reset().
+//
+// Angles are handled as binary angles (fastmath.h); the phase and duty
+// conversions are cached and redone only when their configured value changes.
 #ifndef MEESO_CORE_VOLTAGE_LAWS_H
 #define MEESO_CORE_VOLTAGE_LAWS_H
 
@@ -33,7 +36,7 @@ struct LawInputs {
 // k-tick delay line of bits (a bit per tick, not a float: 250 bytes for 2000).
 class BitDelayLine {
  public:
-  BitDelayLine() { reset(); }
+  BitDelayLine() : bits_() { reset(); }
   void reset();
   void push(bool bit);
   // The bit pushed k pushes ago (k = 1: the previous push); false if fewer
@@ -55,7 +58,14 @@ class VoltageLaws {
 
  private:
   float delay_(const Config& cfg, const LawInputs& in);
+  uint32_t phase_bam_(float deg, uint32_t* key, uint32_t* bam);
+
   BitDelayLine line_;
+  // Caches keyed by the float bit patterns of the configured values.
+  uint32_t sine_phase_key_, sine_phase_bam_;
+  uint32_t square_phase_key_, square_phase_bam_;
+  uint32_t duty_key_, duty_bam_;
+  bool duty_full_;  // duty >= 1: high all turn (duty_bam_ cannot say 2^32)
 };
 
 }  // namespace meeso
