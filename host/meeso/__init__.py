@@ -7,6 +7,8 @@ with meeso.connect("auto") as rig:
 
 from __future__ import annotations
 
+from typing import TextIO
+
 from .errors import (
     ConnectionLost,
     ConnectionProblem,
@@ -46,6 +48,7 @@ __all__ = [
     "ProtocolMismatchError",
     "Reply",
     "ReplyTimeout",
+    "ResetCallback",
     "Rig",
     "SeveralBoardsError",
     "Status",
@@ -66,14 +69,16 @@ def connect(
     reapply: bool = False,
     on_reset: ResetCallback | None = None,
     exclusive: bool = True,
+    trace: TextIO | None = None,
 ) -> Rig:
     """Open the board, identify it (checks proto=1) and return a Rig (a context manager).
 
     port: "auto" (the one Arduino Due's native port), a device path, a pty, or
-    any pyserial URL (socket://host:port, loop://).
+    any pyserial URL (socket://host:port, loop://). trace: a text file that
+    receives every line sent (>) and received (<) with a timestamp.
     """
     device = resolve_port(port)
-    transport = Transport(device, exclusive=exclusive)
+    transport = Transport(device, exclusive=exclusive, trace=trace)
     rig = Rig(transport, timeout_s=timeout_s, retries=retries, reapply=reapply, on_reset=on_reset)
     try:
         rig.identify()

@@ -13,7 +13,9 @@ import errno
 import logging
 import queue
 import threading
+import time
 from collections.abc import Callable
+from typing import TextIO
 
 import serial
 
@@ -63,8 +65,12 @@ class Transport:
         exclusive: bool = True,
         telemetry_capacity: int = 50_000,
         ser: serial.SerialBase | None = None,
+        trace: TextIO | None = None,
     ) -> None:
         self.port = port
+        self._trace = trace
+        self._trace_lock = threading.Lock()
+        self._t0 = time.monotonic()
         self._ser = (
             ser if ser is not None else open_serial(port, baudrate=baudrate, exclusive=exclusive)
         )
@@ -93,6 +99,8 @@ class Transport:
     def write(self, data: bytes) -> None:
         if self.lost is not None:
             raise self.lost
+        if self._trace is not None:
+            self._log(">", data)
         try:
             with self._write_lock:
                 self._ser.write(data)
@@ -157,7 +165,16 @@ class Transport:
                 self._wake.wait(self.batch_s)
                 self._wake.clear()
 
+    def _log(self, direction: str, data: bytes) -> None:
+        # A replayable record of the wire: time, direction, the line as sent.
+        assert self._trace is not None
+        text = data.rstrip(b"\r\n").decode("ascii", "backslashreplace")
+        with self._trace_lock:
+            self._trace.write(f"{time.monotonic() - self._t0:.6f} {direction} {text}\n")
+
     def _dispatch(self, raw: bytes) -> None:
+        if self._trace is not None:
+            self._log("<", raw)
         try:
             line: Line = parse_line(raw)
         except MalformedLine as exc:
@@ -209,6 +226,9 @@ class Transport:
             self._thread.join(timeout=1.0)
         with contextlib.suppress(Exception):
             self._ser.close()
+        if self._trace is not None:
+            with contextlib.suppress(Exception):
+                self._trace.flush()
 
     @property
     def alive(self) -> bool:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pytest
@@ -218,3 +219,14 @@ def test_calibrate_output_non_interactive(cli: Cli) -> None:
     assert r.code == 0
     st = cli("status", "--json").json()
     assert abs(st["dac_code"] - d["code_b"]) <= 1
+
+
+def test_trace_records_the_wire(cli: Cli, tmp_path: Path) -> None:
+    trace = tmp_path / "wire.log"
+    assert cli("ping", "--trace", str(trace)).code == 0
+    lines = trace.read_text().splitlines()
+    sent = [line for line in lines if " > " in line]
+    got = [line for line in lines if " < " in line]
+    assert any(" > @" in s and " id*" in s for s in sent)
+    assert any(" ping*" in s for s in sent)
+    assert any(" ok ping tick=" in g for g in got)

@@ -29,13 +29,20 @@ def common_options() -> argparse.ArgumentParser:
     )
     g.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
     g.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
+    g.add_argument(
+        "--trace", metavar="FILE", help="append every line sent/received (timestamped) to FILE"
+    )
     return p
 
 
 def connect(args: argparse.Namespace, *, reapply: bool = False) -> Rig:
     from .. import connect as _connect
 
-    return _connect(args.port, timeout_s=args.timeout, reapply=reapply)
+    trace = None
+    if getattr(args, "trace", None):
+        # lives as long as the process: a CLI command is one connection
+        trace = open(args.trace, "a", encoding="ascii")  # noqa: SIM115
+    return _connect(args.port, timeout_s=args.timeout, reapply=reapply, trace=trace)
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:
