@@ -67,7 +67,11 @@ class ActuatorChain:
         if ip.moment_model == "lag":
             return lag
         if ip.moment_model == "relax":
-            relax = ct.tf([(1 - ip.relax_fraction) * ip.tau2_s, 1.0], [ip.tau2_s, 1.0])
+            # back-relaxation: the full response at first, (1 - r) of it under a sustained
+            # voltage, i.e. 1 - r/(1 + s·τ2). (The facts sheet's 1 - r·τ2 s/(1 + τ2 s) has the
+            # opposite limits: full at DC, reduced at high frequency.)
+            r = ip.relax_fraction
+            relax = ct.tf([ip.tau2_s, 1.0 - r], [ip.tau2_s, 1.0])
             return lag * relax
         raise ValueError(f"ipmc.moment_model={ip.moment_model!r}; use 'linear', 'lag' or 'relax'")
 

@@ -104,11 +104,13 @@ def run_ideal(
     params: SimParams = DEFAULT,
 ) -> ControlTrace:
     """true_angle_rad (n, ticks) is only used by the delay law (it reads the sensor)."""
-    geo = SensorGeometry(params.sensor, params.actuator.moment_am2)
-    cal = default_calibration(geo)
     nominal = np.broadcast_to(schedule.angle_rad(t_s), true_angle_rad.shape)
-    by = geo.field_ut(true_angle_rad)[..., 1] if spec.mode == "delay" else nominal
-    v = ideal_volts(spec, nominal, by, cal.offset_y_ut)
+    by, offset_y = nominal, 0.0
+    if spec.mode == "delay":
+        geo = SensorGeometry(params.sensor, params.actuator.moment_am2)
+        by = geo.field_ut(true_angle_rad)[..., 1]
+        offset_y = default_calibration(geo).offset_y_ut
+    v = ideal_volts(spec, nominal, by, offset_y)
     v = np.ascontiguousarray(np.broadcast_to(v, true_angle_rad.shape), dtype=float)
     return ControlTrace(t_s=t_s, v_cmd_v=v, v_act_v=v.copy(), dac_code=None)
 

@@ -6,6 +6,7 @@ Front-ends: `meeso sim sweep ...` and `meeso sim table1 ...` (host CLI) call swe
 from __future__ import annotations
 
 import json
+import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -73,12 +74,10 @@ def scenarios_for(
 def _summary(spec: ScenarioSpec, t: np.ndarray, x: np.ndarray) -> dict[str, Any]:
     t0 = crossing_times(t, x, 0.0)
     centres, sp = speed_profile(t, x)
-    with np.errstate(invalid="ignore"):
-        prof = (
-            [float(v) if np.isfinite(v) else None for v in np.nanmean(sp, axis=0)]
-            if np.isfinite(sp).any()
-            else [None] * len(centres)
-        )
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", RuntimeWarning)  # bins no trial reached: None
+        means = np.nanmean(sp, axis=0)
+    prof = [float(v) if np.isfinite(v) else None for v in means]
     return {
         "scheme": spec.scheme,
         "value_v": spec.value_v,

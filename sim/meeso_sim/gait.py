@@ -30,6 +30,7 @@ Array = npt.NDArray[np.float64]
 _K = MU0 / (4 * np.pi)
 _GRID = np.linspace(-0.04, 0.04, 9)  # local search window around the last alpha (rad)
 _GRID_START = np.linspace(-1.2, 1.2, 241)
+_NEWTON_STEPS = 2
 
 
 @dataclass(frozen=True)
@@ -56,11 +57,18 @@ def _mag_energy(px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Arr
 
 
 class Geometry:
-    """Kinematics of the feet and the arc body (all lengths in m)."""
+    """Kinematics of the feet and the arc body (all lengths in m).
+
+    A foot in side view is its 2R x t section with the bottom rounded (the silicone wrap) to
+    a radius rho <= t/2: it rolls on that arc without slipping while it pitches, so a pitch
+    th lifts its centre to rho + (R - rho) cos th and moves it by -rho th - (R - rho) sin th
+    from where its contact point was when flat (its anchor).
+    """
 
     def __init__(self, p: SimParams) -> None:
         self.r = p.foot.radius_m
         self.t = p.foot.thickness_m
+        self.rho = p.foot.base_radius_m
         self.lb = p.body.length_m
         self.attach = p.body.attach_height_m
 
@@ -68,15 +76,15 @@ class Geometry:
         return self.lb * np.sinc(a / np.pi)
 
     def centre_z(self, a: Array) -> Array:
-        return self.r * np.cos(a) + 0.5 * self.t * np.abs(np.sin(a))
+        return self.rho + (self.r - self.rho) * np.cos(a)
 
     def anchor_offset(self, th: Array) -> Array:
-        """Foot centre x minus its anchor x for pitch th; continuous as the base rocks over."""
-        return -self.r * np.sin(th) + 0.5 * self.t + np.sign(th) * 0.5 * self.t * (np.cos(th) - 1.0)
+        """Foot centre x minus its anchor x for pitch th (rolling on the rounded base)."""
+        return -self.rho * th - (self.r - self.rho) * np.sin(th)
 
     def contact_offset(self, th: Array) -> Array:
-        """Foot centre x minus its contact corner x (the base centre when flat)."""
-        return -self.r * np.sin(th) + np.sign(th) * 0.5 * self.t * np.cos(th)
+        """Foot centre x minus its contact point x."""
+        return -(self.r - self.rho) * np.sin(th)
 
     def anchor_separation(self, a: Array) -> Array:
         return self.chord(a) + self.anchor_offset(a) - self.anchor_offset(-a)
@@ -119,7 +127,7 @@ class GaitModel:
         lb = g.lb
         c, s = np.cos(a), np.sin(a)
         d = g.lb * np.sinc(a / np.pi)
-        z = g.r * c + 0.5 * g.t * np.abs(s)
+        z = g.rho + (g.r - g.rho) * c
         u = 2.0 * self.ei / lb * (a - a_ipmc) ** 2 + 2.0 * self.w * z
         u = u + _K * self.m**2 / d**3 * (1.0 + c**2)
         pol = float(self.p.rear_foot_polarity) * self.m
@@ -132,16 +140,24 @@ class GaitModel:
     def _minimise(
         self, a0: Array, grid: Array, x: Array, m_a: Array, r_a: Array, a_ipmc: Array
     ) -> Array:
+        """Grid search around a0, then Newton steps (finite differences) kept in the cell."""
         cand = a0[:, None] + grid[None, :]
         u = self.energy(cand, x[:, None], m_a[:, None, :], r_a[:, None, :], a_ipmc[:, None])
         i = np.clip(np.argmin(u, axis=1), 1, len(grid) - 2)
         rows = np.arange(len(a0))
-        um, u0, up = u[rows, i - 1], u[rows, i], u[rows, i + 1]
+        best = cand[rows, i]
         h = grid[1] - grid[0]
-        curv = um - 2 * u0 + up
-        # one Newton step on the parabola through the three points, kept inside the cell
-        shift = np.where(curv > 0, 0.5 * h * (um - up) / np.where(curv > 0, curv, 1.0), 0.0)
-        return cand[rows, i] + np.clip(shift, -h, h)
+        a = best.copy()
+        fd = 1e-5
+        offs = np.array([-fd, 0.0, fd])
+        for _ in range(_NEWTON_STEPS):
+            pts = a[:, None] + offs[None, :]
+            e = self.energy(pts, x[:, None], m_a[:, None, :], r_a[:, None, :], a_ipmc[:, None])
+            d1 = (e[:, 2] - e[:, 0]) / (2 * fd)
+            d2 = (e[:, 2] - 2 * e[:, 1] + e[:, 0]) / fd**2
+            step = np.where(d2 > 0, -d1 / np.where(d2 > 0, d2, 1.0), 0.0)
+            a = np.clip(a + step, best - h, best + h)
+        return a
 
     # -------------------------------------------------------------- loads --
     def normal_forces(

@@ -36,6 +36,10 @@ class FootParams:
     od_m: float = 12.7e-3  # [M] K&J R842 part-number decoding
     id_m: float = 6.35e-3  # [M]
     thickness_m: float = 3.175e-3  # [M]
+    # The silicone wrap rounds the foot's bottom edge: it rolls on an arc of this radius in
+    # side view (t/2 = fully rounded). A sharp-edged base (0) would make the feet stick flat
+    # until a threshold torque, a kink the reduced model handles badly [A].
+    base_radius_m: float = 1.5875e-3
     br_t: float = 1.45  # [S] N52 remanence tables, 1.42-1.48 T
     density_kg_m3: float = 7500.0  # [S] NdFeB
     silicone_mass_kg: float = 0.0  # [A] the silicone wrap's buoyant weight is neglected
@@ -81,7 +85,7 @@ class ActuatorParams:
     """The external rotating actuation magnet (treated as a point dipole) [P §1, §3]."""
 
     moment_am2: float = 33.0  # [M] K&J DY0X0 read as 1.5" x 1" N52 cylinder (facts §2); [A]
-    height_m: float = 0.210  # [CAL] height of its centre above the robot's foot axes
+    height_m: float = 0.220  # [CAL] height of its centre above the robot's foot axes
     x_m: float = 0.0  # [P §3] the robot passes under it at x = 0
     # Sense: + angle (drive sense) turns the dipole clockwise in the side view (x right, z up),
     # the sense that drives the robot to +x [P §3]. dipole = (cos a, 0, -sin a) in (x, y, z).
@@ -94,7 +98,10 @@ class FrictionParams:
     mu_static: float = 0.4  # [A]
     mu_kinetic: float = 0.3  # [A]
     scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
-    viscous_n_s_m: float = 0.5  # [A][CAL] water drag on a both-feet slide; makes it unique
+    # Lumped drag on a sliding foot (water, tether, silicone on the trough), N per m/s [CAL].
+    # Far above Stokes drag (~1e-4): it is the model's only rate-dependent loss and sets how
+    # much of each stroke is lost when neither foot can anchor.
+    viscous_n_s_m: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -119,7 +126,7 @@ class IpmcParams:
     moment_model: str = "linear"
     tau1_s: float = 0.2  # [A] facts §4, 0.1-0.5 s
     tau2_s: float = 30.0  # [A] facts §4, 10-60 s
-    relax_fraction: float = 0.3  # [A] facts §4, r in [0, 0.5]
+    relax_fraction: float = 0.3  # [A] facts §4, r in [0, 0.5]: the share lost under DC
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,92 @@
+"""Physics checks of the reduced gait model (each could fail if a sign or term were wrong)."""
+
+from __future__ import annotations
+
+import dataclasses as dc
+
+import numpy as np
+from meeso_sim.batch import run_batch
+from meeso_sim.controllers import LawSpec
+from meeso_sim.gait import GaitModel, Geometry
+from meeso_sim.magnet import FrequencySchedule, draw_trials
+from meeso_sim.params import DEFAULT, SimParams
+
+
+def _travel_mm(
+    params: SimParams, law: LawSpec, *, f_hz: float = 1.0, dur: float = 8.0
+) -> np.ndarray:
+    res = run_batch(
+        [law],
+        4,
+        "ideal",
+        params=params,
+        duration_s=dur,
+        stop_x_mm=None,
+        schedule=FrequencySchedule(f_hz),
+    )
+    x = res.gait.x_mm
+    return x[:, -1] - x[:, 0]
+
+
+def test_the_drive_sense_moves_the_robot_to_plus_x(quiet_params: SimParams) -> None:
+    travel = _travel_mm(quiet_params, LawSpec("off"))
+    assert np.all(travel > 8.0), travel  # ~2 mm per turn for 8 turns
+
+
+def test_reversing_the_rotation_reverses_travel(quiet_params: SimParams) -> None:
+    fwd = _travel_mm(quiet_params, LawSpec("off"), f_hz=1.0)
+    rev = _travel_mm(quiet_params, LawSpec("off"), f_hz=-1.0)
+    assert np.all(rev < -8.0), rev
+    np.testing.assert_allclose(-rev.mean(), fwd.mean(), rtol=0.25)  # mirror symmetry
+
+
+def test_swapping_both_polarities_equals_a_half_turn_of_the_magnet(quiet_params: SimParams) -> None:
+    """U = -m·B is bilinear in the foot and actuator moments: flipping both feet is the same
+    as turning the magnet by pi. (So the polarity cannot set the direction; it only moves
+    the phase reference of the sine/square laws by pi, see docs/simulation.md.)"""
+    t = np.arange(0.0, 4.0, quiet_params.dt_gait_s)
+    rng = np.random.default_rng(3)
+    trials = draw_trials(3, rng, quiet_params.actuator, quiet_params.noise, robot_axis_z_m=0.00635)
+    angle = np.tile(2 * np.pi * t, (3, 1))
+    moment = np.full_like(angle, 2e-5)
+    start = np.full(3, -2e-3)
+    scatter = np.zeros((3, 2))
+    swapped = dc.replace(quiet_params, rear_foot_polarity=-quiet_params.rear_foot_polarity)
+    a = GaitModel(quiet_params).run(t, angle, moment, trials, start, rng, friction_scatter=scatter)
+    b = GaitModel(swapped).run(
+        t, angle + np.pi, moment, trials, start, rng, friction_scatter=scatter
+    )
+    np.testing.assert_allclose(a.x_mm, b.x_mm, atol=1e-6)
+    assert a.x_mm[:, -1].min() > 3.0
+
+
+def test_zero_actuator_moment_gives_no_motion(quiet_params: SimParams) -> None:
+    dead = dc.replace(quiet_params, actuator=dc.replace(quiet_params.actuator, moment_am2=0.0))
+    assert np.all(np.abs(_travel_mm(dead, LawSpec("dc", dc_voltage_v=3.0))) < 1e-6)
+    # the IPMC alone, even switching, cannot walk the robot (the paper's §3 remark)
+    ipmc_only = _travel_mm(dead, LawSpec("square", amplitude_v=3.0, phase_deg=0.0))
+    assert np.all(np.abs(ipmc_only) < 0.5), ipmc_only
+
+
+def test_positive_ipmc_voltage_arches_the_body(quiet_params: SimParams) -> None:
+    res = run_batch(
+        [LawSpec("dc", dc_voltage_v=-3.0), LawSpec("dc", dc_voltage_v=3.0)],
+        2,
+        "ideal",
+        params=quiet_params,
+        duration_s=3.0,
+        stop_x_mm=None,
+    )
+    a = res.gait.alpha_rad
+    assert a[res.slices[1]].mean() > a[res.slices[0]].mean() + 0.1
+
+
+def test_geometry_is_continuous_and_rolls_with_gain_2r() -> None:
+    geo = Geometry(DEFAULT)
+    eps = 1e-9
+    for f in (geo.anchor_offset, geo.anchor_separation, geo.centre_z):
+        assert abs(f(np.array(eps)) - f(np.array(-eps))) < 1e-8
+    # small-angle rocking gain -dS/dalpha = 2R for a foot rolling on its base (facts sheet §8)
+    h = 1e-4
+    gain = -(geo.anchor_separation(np.array(h)) - geo.anchor_separation(np.array(-h))) / (2 * h)
+    np.testing.assert_allclose(gain, 2 * DEFAULT.foot.radius_m, rtol=1e-6)
