@@ -117,6 +117,11 @@ class CsvLog:
         if self.frames % self.flush_every == 0:
             self._f.flush()
 
+    def note(self, text: str) -> None:
+        """A `#` comment between rows (e.g. a device reset), kept in time order."""
+        self._f.write(f"# {text}\n")
+        self._f.flush()
+
     def close(self, dropped: int = 0) -> None:
         if self._closed:
             return

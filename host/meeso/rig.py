@@ -260,6 +260,17 @@ class Rig:
         else:
             self._remember("mode", mode)
 
+    def adopt(self, params: list[ParamInfo]) -> None:
+        """Take the device's whole present configuration as "set by this host", so a
+        reset re-applies all of it (for a long recording that must resume as it was)."""
+        for p in params:
+            if p.name in ("mode", "tele.rate_hz"):
+                continue
+            self._remember(p.name, f"set {p.name} {p.value}")
+        mode = next((p.value for p in params if p.name == "mode"), None)
+        if mode is not None:
+            self._remember("mode", f"set mode {mode}")
+
     @property
     def history(self) -> list[str]:
         """What reapply would send, in order."""
@@ -440,15 +451,17 @@ class Rig:
         old = self.boot_id
         self.request("reset", retries=0)
         deadline = time.monotonic() + timeout_s
-        with self._boot_seen:
-            while self.boot_id == old and time.monotonic() < deadline:
-                self._boot_seen.wait(timeout=0.1)
         while True:
+            with self._boot_seen:  # the banner usually tells us first
+                self._boot_seen.wait_for(lambda: self.boot_id != old, timeout=0.2)
             try:
-                return self.identify()
+                ident = self.identify()  # also notices a reboot whose banner was lost
             except ReplyTimeout:
-                if time.monotonic() > deadline:
-                    raise
+                ident = None
+            if ident is not None and ident.boot != old:
+                return ident
+            if time.monotonic() > deadline:
+                raise ReplyTimeout("reset (waiting for a new boot id)", timeout_s, 1)
 
     # ----------------------------------------------------------- lifetime ---
     def close(self) -> None:

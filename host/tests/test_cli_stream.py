@@ -7,12 +7,13 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 from meeso.csvlog import COLUMNS, read_log
-from meeso.vbench import spawn_bench_process
+from meeso.vbench import VirtualBench, spawn_bench_process
 
 if TYPE_CHECKING:
     from conftest import Cli
@@ -121,3 +122,25 @@ def test_ctrl_c_during_stream_leaves_a_complete_file(tmp_path: Path) -> None:
     assert all(len(row) == len(COLUMNS) for row in rows)
     assert len(trailer) == 1 and trailer[0].startswith(f"# summary frames={len(rows)} ")
     assert not os.path.exists(str(out) + ".tmp")
+
+
+def test_stream_survives_a_device_reset(cli: Cli, bench: VirtualBench, tmp_path: Path) -> None:
+    out = tmp_path / "reset.csv"
+    assert cli("square", "--amplitude", "2", "--phase", "90").code == 0
+    timer = threading.Timer(0.8, bench.reset_device)
+    timer.start()
+    try:
+        r = cli("stream", "--duration", "2", "--rate", "500", "--out", str(out), "--json", "-q")
+    finally:
+        timer.cancel()
+    assert r.code == 0, r.err
+    lines = out.read_text().splitlines()
+    notes = [i for i, line in enumerate(lines) if line.startswith("# device reset: boot ")]
+    assert len(notes) == 1
+    after = [line for line in lines[notes[0] + 1 :] if not line.startswith("#")]
+    assert len(after) > 200  # the stream came back after the reset (re-applied)
+    seqs_after = [int(line.split(",")[1]) for line in after]
+    assert seqs_after[0] < 100  # a fresh boot's seq numbers
+    # and so did the mode
+    assert cli("get", "mode", "--json").json()["value"] == "square"
+    assert cli("get", "square.amplitude_v", "--json").json()["value"] == 2

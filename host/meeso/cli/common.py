@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from ..rig import Rig
+from ..rig import ResetCallback, Rig
 
 EXIT_OK = 0
 EXIT_DEVICE = 1
@@ -35,14 +35,18 @@ def common_options() -> argparse.ArgumentParser:
     return p
 
 
-def connect(args: argparse.Namespace, *, reapply: bool = False) -> Rig:
+def connect(
+    args: argparse.Namespace, *, reapply: bool = False, on_reset: ResetCallback | None = None
+) -> Rig:
     from .. import connect as _connect
 
     trace = None
     if getattr(args, "trace", None):
         # lives as long as the process: a CLI command is one connection
         trace = open(args.trace, "a", encoding="ascii")  # noqa: SIM115
-    return _connect(args.port, timeout_s=args.timeout, reapply=reapply, trace=trace)
+    return _connect(
+        args.port, timeout_s=args.timeout, reapply=reapply, on_reset=on_reset, trace=trace
+    )
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:

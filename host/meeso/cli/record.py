@@ -25,6 +25,13 @@ def _restore_sigint(old: Any) -> None:
         signal.signal(signal.SIGINT, old)
 
 
+def _notes(log: CsvLog, notes: list[str], progress: Progress, host_t_s: float) -> None:
+    while notes:
+        note = notes.pop(0)
+        log.note(f"{note} (noticed at host_t_s={host_t_s:.3f})")
+        progress(note)
+
+
 def cmd_stream(args: argparse.Namespace) -> int:
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be positive (leave it out to record until Ctrl-C)")
@@ -33,9 +40,16 @@ def cmd_stream(args: argparse.Namespace) -> int:
     out = Path(args.out)
     progress = Progress(args)
     interrupted = False
-    with connect(args) as rig:
+    resets: list[str] = []
+
+    def on_reset(_rig: object, old: str | None, new: str) -> None:
+        resets.append(f"device reset: boot {old} -> {new}; settings and stream re-applied")
+
+    # reapply: a board that resets mid-recording gets its settings and stream back
+    with connect(args, reapply=True, on_reset=on_reset) as rig:
         ident = rig.identify()
         params = rig.params()
+        rig.adopt(params)
         stream = rig.stream(args.rate, duration_s=args.duration)
         log = CsvLog(
             out, identity=ident, params=params, rate_hz=stream.rate_hz, port=rig.transport.port
@@ -45,8 +59,14 @@ def cmd_stream(args: argparse.Namespace) -> int:
         # Ctrl-C sets a flag instead of raising mid-row, so the log stays whole.
         old_handler = _install_sigint(lambda *_: stream.request_stop())
         try:
+            last_seq = -1
             for frame in stream:
                 now = time.monotonic()
+                if frame.seq < last_seq:
+                    # the first frame of the new boot: older frames were still queued
+                    # when the banner came, so the note goes here, between the boots
+                    _notes(log, resets, progress, now - t0)
+                last_seq = frame.seq
                 log.write(frame, now - t0)
                 if now >= next_report:
                     next_report = now + 1.0
@@ -60,6 +80,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
             interrupted = interrupted or stream.stop_requested
             _restore_sigint(old_handler)
             stream.close()
+            _notes(log, resets, progress, time.monotonic() - t0)
             log.close(dropped=stream.host_drops)
             progress.done()
     elapsed = time.monotonic() - t0
