@@ -11,6 +11,7 @@
 #include <cmath>
 #include <cstdint>
 #include <cstdio>
+#include <string>
 #include <vector>
 
 #include "config.h"
@@ -87,6 +88,7 @@ struct Scenario {
   double stop_s = 1e9;         // samples stop here...
   double resume_s = 1e9;       // ...and resume here
   double garbage_from_s = 1e9; // measured angles become uniform noise
+  int outlier_every = 0;       // every n-th sample after lock is off by ~180 deg (0 = none)
   uint32_t period_us = 2000;
   uint32_t deliver_us = 950;   // sample (mid-conversion) -> on_sample delay
   uint64_t t0_us = 5000000123ull;  // far from zero: 64-bit time paths
@@ -130,6 +132,7 @@ std::vector<TickRecord> run(const Scenario& s, PhaseTracker* tr_out = nullptr) {
   const uint64_t first_sample_us = s.t0_us + 437;  // not aligned with ticks
   uint64_t next_sample_us = first_sample_us;
   const uint64_t latency_us = static_cast<uint64_t>(s.latency_ms * 1000.0);
+  uint64_t sample_no = 0;
   for (uint64_t k = 1; k <= n_ticks; ++k) {
     uint64_t now = s.t0_us + k * 1000;
     while (next_sample_us + s.deliver_us <= now) {
@@ -137,7 +140,12 @@ std::vector<TickRecord> run(const Scenario& s, PhaseTracker* tr_out = nullptr) {
       next_sample_us += s.period_us;
       if (ts >= s.stop_s && ts < s.resume_s) continue;
       float meas;
-      if (ts >= s.garbage_from_s) {
+      ++sample_no;
+      if (s.outlier_every && ts > 1.0 && sample_no % s.outlier_every == 0) {
+        float bx, by;
+        rig.field_ut(true_theta(s, ts) + M_PI, &bx, &by);
+        meas = field_angle_rad(cal, bx, by);
+      } else if (ts >= s.garbage_from_s) {
         meas = static_cast<float>(2 * M_PI * rng.uniform());
       } else {
         float bx, by;
@@ -297,6 +305,15 @@ struct StepCase {
 };
 class FrequencyStep : public ::testing::TestWithParam<StepCase> {};
 
+std::string hz_name(double f) {
+  char buf[32];
+  std::snprintf(buf, sizeof(buf), "%s%dmHz", f < 0 ? "minus" : "", static_cast<int>(std::fabs(f) * 1000 + 0.5));
+  return buf;
+}
+std::string step_name(const ::testing::TestParamInfo<StepCase>& info) {
+  return hz_name(info.param.f0) + "_to_" + hz_name(info.param.f1);
+}
+
 TEST_P(FrequencyStep, RelocksWithinOneAndAHalfTurnsOfTheNewRate) {
   StepCase c = GetParam();
   Scenario s;
@@ -334,7 +351,8 @@ TEST_P(FrequencyStep, RelocksWithinOneAndAHalfTurnsOfTheNewRate) {
 
 INSTANTIATE_TEST_SUITE_P(Steps, FrequencyStep,
                          ::testing::Values(StepCase{1.0, 2.0}, StepCase{2.0, 0.5}, StepCase{0.25, 4.0},
-                                           StepCase{4.0, 0.25}, StepCase{1.0, -1.0}));
+                                           StepCase{4.0, 0.25}, StepCase{1.0, -1.0}),
+                         step_name);
 
 TEST(PhaseTracker, UnlocksWhenSamplesStopAndRelocksWhenTheyReturn) {
   Scenario s;
@@ -386,6 +404,26 @@ TEST(PhaseTracker, UnlocksOnPersistentlyLargeResidual) {
               locked_after);
   EXPECT_LE(t_unlock - 3.0, 0.2);
   EXPECT_EQ(locked_after, 0);
+}
+
+TEST(PhaseTracker, LockedEstimateShrugsOffSingleOutliers) {
+  Scenario s;
+  s.f0_hz = s.f1_hz = 2.0;
+  s.outlier_every = 97;  // one sample in 97 is half a turn off
+  s.duration_s = 8.0;
+  std::vector<TickRecord> rec = run(s);
+  double t_lock = settled_lock_s(rec, 0.0, s.duration_s);
+  ASSERT_GT(t_lock, 0.0);
+  ASSERT_LT(t_lock, 1.0);  // locked before the outliers start
+  double worst = 0;
+  for (const TickRecord& r : rec)
+    if (r.t_s > 1.0) worst = std::max(worst, std::fabs(r.err_rad));
+  EdgeStats sq, sn;
+  edge_errors(rec, 1.0, &sq, &sn);
+  std::printf("outliers every 97 samples: worst angle error %.2f deg, square edge rms %.2f deg\n",
+              worst * 180 / M_PI, sq.rms_deg());
+  EXPECT_LT(worst * 180 / M_PI, 5.0);
+  EXPECT_LE(sq.rms_deg(), 3.0);
 }
 
 TEST(PhaseTracker, NeverLocksOnNoise) {

@@ -36,6 +36,8 @@ const uint32_t kUnlockAbsBam = 239247846u;  // 0.35 rad
 // Smoothed residual bias that means the rate changed: ~5 sigma of the
 // smoothed mean at 2 deg noise, reached within ~10 samples of a 1 Hz step.
 const int32_t kBiasBam = 20506958;  // 0.03 rad
+// Residual clamp for the update while locked.
+const int32_t kResidualClampBam = 341782638;  // 0.5 rad
 // Elapsed times beyond this are clamped (they only occur once samples stopped).
 const int64_t kMaxExtrapolateUs = 2000000;
 
@@ -121,9 +123,18 @@ void PhaseTracker::on_sample_bam(uint32_t meas, uint64_t t_us) {
 
   uint32_t predicted = advance(theta_ref_, omega_q8_, dt);
   int32_t r = static_cast<int32_t>(meas - predicted);  // wrapped to [-pi, pi)
-  theta_ref_ = predicted + static_cast<uint32_t>(mul_q30(kAlpha[n_], r));
+  // Once locked, one wild sample (a glitch, a bit error) may move the estimate
+  // only a little: the update sees the residual clamped. Rate changes build
+  // residuals gradually and stay far below the clamp; |r| itself still feeds
+  // the lock-quality average, so sustained garbage unlocks.
+  int32_t ru = r;
+  if (lock_ == LockState::kLocked) {
+    if (ru > kResidualClampBam) ru = kResidualClampBam;
+    if (ru < -kResidualClampBam) ru = -kResidualClampBam;
+  }
+  theta_ref_ = predicted + static_cast<uint32_t>(mul_q30(kAlpha[n_], ru));
   // d omega (BAM/us Q8) = beta r 2^8 / period = (beta r 2^16) (2^24 / period) / 2^32
-  int64_t br_q16 = (static_cast<int64_t>(kBeta[n_]) * r) >> 14;
+  int64_t br_q16 = (static_cast<int64_t>(kBeta[n_]) * ru) >> 14;
   omega_q8_ = clamp_i32(static_cast<int64_t>(omega_q8_) + ((br_q16 * inv_period_q24_) >> 32));
   t_ref_us_ = t_us;
   if (n_ < kMemorySamples) ++n_;
@@ -132,7 +143,7 @@ void PhaseTracker::on_sample_bam(uint32_t meas, uint64_t t_us) {
   // telemetry and status get it averaged over 128 samples.
   omega_avg_q8_ += static_cast<int32_t>((static_cast<int64_t>(omega_q8_) - omega_avg_q8_) >> 7);
 
-  res_mean_ += (r >> 4) - (res_mean_ >> 4);
+  res_mean_ += (ru >> 4) - (res_mean_ >> 4);
   uint32_t ar = r < 0 ? static_cast<uint32_t>(-(r + 1)) + 1u : static_cast<uint32_t>(r);
   res_abs_ = res_abs_ - (res_abs_ >> 4) + (ar >> 4);
 
