@@ -9,6 +9,7 @@ and the CPU share of this process (time.process_time / wall) while it receives
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import statistics
 import time
@@ -21,6 +22,16 @@ def _percentile(values: list[float], q: float) -> float:
     ordered = sorted(values)
     k = min(len(ordered) - 1, max(0, round(q * (len(ordered) - 1))))
     return ordered[k]
+
+
+def _proc_cpu_s(pid: int) -> float | None:
+    """utime + stime of another process (Linux /proc), for the bench server's share."""
+    try:
+        with open(f"/proc/{pid}/stat", encoding="ascii") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError):
+        return None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -42,11 +53,13 @@ def main(argv: list[str] | None = None) -> int:
                 rig.ping()
                 rtts.append((time.perf_counter() - t0) * 1000.0)
 
+            server0 = _proc_cpu_s(proc.pid)
             cpu0, wall0 = time.process_time(), time.monotonic()
             with rig.stream(args.rate, duration_s=args.seconds) as frames:
                 count = sum(1 for _ in frames)
             cpu = time.process_time() - cpu0
             wall = time.monotonic() - wall0
+            server1 = _proc_cpu_s(proc.pid)
             stream_rate = frames.rate_hz
             gaps, host_drops = frames.gaps, frames.host_drops
             status = rig.status()
@@ -71,6 +84,10 @@ def main(argv: list[str] | None = None) -> int:
         f"  receiver CPU: {cpu:.3f} s of {wall:.2f} s = {share:.1f} %  "
         f"(target < 10 %: {'ok' if share < 10 else 'MISSED'})"
     )
+    if server0 is not None and server1 is not None:
+        print(
+            f"  bench server CPU meanwhile (not a target): {100 * (server1 - server0) / wall:.1f} %"
+        )
     return 0
 
 

@@ -211,7 +211,8 @@ def test_busy_port(bench: VirtualBench) -> None:
 class FakeDevice:
     """Answers `id` with another protocol version: a board with old firmware."""
 
-    def __init__(self, proto: str) -> None:
+    def __init__(self, proto: str, noise: bytes = b"") -> None:
+        self.noise = noise
         self.master, self.slave = pty.openpty()
         tty.setraw(self.slave)
         self.port = os.ttyname(self.slave)
@@ -233,7 +234,7 @@ class FakeDevice:
                 reply = with_crc(
                     f"{req_id} ok id proto={self.proto} fw=9.9 build=x boot=1 board=due"
                 )
-                os.write(self.master, (reply + "\r\n").encode())
+                os.write(self.master, self.noise + (reply + "\r\n").encode())
 
     def close(self) -> None:
         self._stop = True
@@ -250,6 +251,25 @@ def test_protocol_mismatch(cli_nobench: Cli) -> None:
     finally:
         dev.close()
     assert r.code == 3 and "protocol 2" in r.err
+
+
+def test_garbage_on_the_wire_costs_only_its_own_lines() -> None:
+    noise = (
+        b"\x00\xff garbage\r\n"  # not ASCII
+        + b"ok ping tick=1*0000\r\n"  # bad CRC
+        + with_crc("T 1 2 x y").encode()
+        + b"\r\n"  # good CRC, bad fields
+        + b"half a line without end "  # glued to the real reply: that line is lost too
+        + b"\r\n"
+    )
+    dev = FakeDevice("1", noise=noise)
+    try:
+        with meeso.connect(dev.port, timeout_s=0.5) as rig:
+            assert rig.identify().fw == "9.9"
+            assert rig.transport.malformed >= 4
+            assert isinstance(rig.transport.last_malformed, meeso.MalformedLine)
+    finally:
+        dev.close()
 
 
 def test_vanished_port_gives_a_clear_error(native_lib: str) -> None:
