@@ -116,7 +116,11 @@ class TelemetryStream:
                 break
         self._drops_at_start = tr.host_drops
         tr.telemetry_enabled.set()
-        reply = rig._command(f"stream {format_value(rate_hz)}", record=("stream", None))
+        try:
+            reply = rig._command(f"stream {format_value(rate_hz)}", record=("stream", None))
+        except BaseException:
+            tr.telemetry_enabled.clear()
+            raise
         self.rate_hz = reply.get_float("rate_hz")
         self.started_s = time.monotonic()
 

@@ -314,3 +314,13 @@ def test_calibrated_bench_reads_the_true_magnet_angle(source: str, native_lib: s
             assert _wait(lambda: abs(rig.status().freq_hz - 1.0) < 0.01, 4.0)
     finally:
         bench.stop()
+
+
+def test_refused_stream_rate_leaves_telemetry_off(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        with pytest.raises(meeso.DeviceError) as exc:
+            rig.stream(5000)
+        assert exc.value.name == "E_RANGE" and exc.value.code == 3
+        assert "allowed" in str(exc.value)
+        assert not rig.transport.telemetry_enabled.is_set()
+        assert rig.get("tele.rate_hz") == 0

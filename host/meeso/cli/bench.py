@@ -126,7 +126,11 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     )
     p.add_argument("--link", metavar="PATH", help="also publish the pty as this stable symlink")
     p.add_argument(
-        "--control", metavar="SOCKET", help="JSON-lines control socket (fault injection, angle)"
+        "--control",
+        metavar="SOCKET",
+        help='JSON-lines control socket: {"cmd": "angle"} (true magnet angle), {"cmd": "fault", '
+        '"fault": "unplug|nak|stuck_bus|stale|wrong_id|sensor_reset", "active": true}, '
+        '{"cmd": "reset"}, {"cmd": "state"}',
     )
     p.add_argument("--source", default="dipole", help="field source: dipole (default) or sim")
     p.add_argument("--seed", type=int, default=1, help="emulator noise and boot-id seed")
