@@ -1,0 +1,105 @@
+"""Sensor faults: NAK, stuck bus, unplug (and stale data) while the output is
+energised (DC 2 V, so only the supervisor stands between the fault and the IPMC).
+
+Each must put the 0 V code on the DAC within 2 ticks, report the fault (the bit
+in telemetry and status, a `! fault raised` event, latched until `clear`) and
+recover by itself when the sensor is back. Time base: 1 kHz telemetry, every
+frame checked: frame n carries the code of tick n, which reaches the DAC at the
+next edge; the first tick with the fault in place is F (support/faults.py), so
+frames F+1 on (the second tick) must carry the 0 V code.
+On a rig these are manual steps (docs/testing.md); the bench's emulated bus
+and sensor inject them.
+"""
+
+from __future__ import annotations
+
+import pytest
+from meeso import TelemetryFrame
+
+from .support.dut import Dut
+from .support.faults import inject
+
+DC_V = 2.0
+# fault -> (telemetry bit, ticks allowed until the 0 V code, step in docs/testing.md)
+CASES = {
+    "nak": (0x01, 2),
+    "stuck_bus": (0x02, 2),
+    "unplug": (0x01, 2),
+    # by definition only after sup.stale_limit_ms (20) without a fresh sample, +2
+    # ticks, +1 for the sample already in flight when the data froze
+    "stale": (0x04, 20 + 3),
+}
+RECOVERY_TICKS = 500
+
+
+def _frames_until(it: object, last_tick: int) -> list[TelemetryFrame]:
+    out: list[TelemetryFrame] = []
+    for frame in it:  # type: ignore[attr-defined]
+        out.append(frame)
+        if frame.tick >= last_tick:
+            break
+    return out
+
+
+@pytest.mark.bench_only("sensor-nak")
+@pytest.mark.parametrize("fault", list(CASES))
+def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) -> None:
+    bench = dut.require_bench("stuck-bus" if fault == "stuck_bus" else "sensor-nak")
+    bit, deadline = CASES[fault]
+    dut.rig.off()
+    zero_code = dut.rig.status().dac_code
+    dut.rig.dc(DC_V)
+    with dut.rig.stream(1000, duration_s=10.0) as stream:
+        it = iter(stream)
+        warm = _frames_until(it, dut.device_tick() + 20)
+        assert all(abs(f.v_cmd_v - DC_V) < 0.002 for f in warm[-5:]), "not energised"
+        first = inject(bench, fault)
+        during = _frames_until(it, first + 200)
+        t_clear = inject(bench, fault, active=False)
+        after = _frames_until(it, t_clear + RECOVERY_TICKS)
+        gaps = stream.gaps
+    assert gaps == 0, "telemetry frames lost: the check needs every tick"
+
+    late = [f for f in during if f.tick >= first + deadline - 1 and f.tick < t_clear]
+    assert late, "no frames after the fault"
+    energised = [(f.tick - first, f.dac_code, f.v_cmd_v) for f in late if f.dac_code != zero_code]
+    assert not energised, (
+        f"{fault}: output not at the 0 V code (code {zero_code}) within {deadline} ticks; "
+        f"(ticks after fault, code, volts): {energised[:5]}"
+    )
+    assert all(f.faults & bit for f in late), f"{fault}: fault bit 0x{bit:x} not reported"
+
+    st_events = []
+    while not dut.rig.events.empty():
+        st_events.append(dut.rig.events.get())
+    raised = [e for e in st_events if e.kind == "fault" and "raised" in e.values]
+    assert any(int(e.values["raised"], 16) & bit for e in raised), st_events
+
+    back = [f for f in after if f.faults == 0 and abs(f.v_cmd_v - DC_V) < 0.002]
+    assert back, f"{fault}: no recovery within {RECOVERY_TICKS} ticks of the sensor's return"
+    print(
+        f"\n{fault}: 0 V from tick +{deadline - 1}, recovered {back[0].tick - t_clear} ticks "
+        "after the sensor came back"
+    )
+    status = dut.rig.status()
+    assert status.faults == 0 and status.latched & bit, "the fault must stay latched"
+    assert status.mode == "dc", "a sensor fault must keep the mode"
+    assert dut.rig.clear() & bit
+    dut.wait_ticks(2)  # `clear` reaches the tick through the mailbox
+    assert dut.rig.status().latched == 0
+
+
+@pytest.mark.bench_only("sensor-nak")
+def test_mode_commands_still_answer_during_a_sensor_fault(dut: Dut) -> None:
+    bench = dut.require_bench("sensor-nak")
+    dut.rig.dc(1.0)
+    inject(bench, "unplug")
+    dut.wait_ticks(10)
+    dut.rig.dc(2.5)  # accepted (the mode is kept) but not energised while faulted
+    st = dut.rig.status()
+    assert st.faults & 0x01 and abs(st.v_cmd_v) < 0.002
+    inject(bench, "unplug", active=False)
+    deadline = dut.device_tick() + RECOVERY_TICKS
+    while dut.device_tick() < deadline and abs(dut.rig.status().v_cmd_v - 2.5) > 0.002:
+        dut.wait_ticks(10)
+    assert dut.rig.status().v_cmd_v == pytest.approx(2.5, abs=0.002)
