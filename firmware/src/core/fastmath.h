@@ -38,12 +38,16 @@ inline bool is_finite(float x) {
   return x > -3.4e38f && x < 3.4e38f;
 }
 
+// Own limits: old newlib C++ headers hide INT32_MAX without __STDC_LIMIT_MACROS.
+static const int32_t kInt32Max = 2147483647;
+static const int32_t kInt32Min = -2147483647 - 1;
+
 // Round half away from zero, saturating; NaN -> 0. Uses the exact identity
 // x - trunc(x) (exact for |x| < 2^23) so no 0.49999997 + 0.5 == 1 trap.
 inline int32_t round_to_int(float x) {
   if (!(x == x)) return 0;
-  if (x >= 2147483520.0f) return INT32_MAX;
-  if (x <= -2147483520.0f) return INT32_MIN;
+  if (x >= 2147483520.0f) return kInt32Max;
+  if (x <= -2147483520.0f) return kInt32Min;
   int32_t t = static_cast<int32_t>(x);
   float frac = x - static_cast<float>(t);
   if (frac >= 0.5f) return t + 1;

@@ -54,8 +54,8 @@ uint32_t advance(uint32_t theta, int32_t omega_q8, int32_t dt_us) {
 }
 
 int32_t clamp_i32(int64_t v) {
-  if (v > INT32_MAX) return INT32_MAX;
-  if (v < -INT32_MAX) return -INT32_MAX;
+  if (v > kInt32Max) return kInt32Max;
+  if (v < -kInt32Max) return -kInt32Max;
   return static_cast<int32_t>(v);
 }
 

@@ -23,7 +23,7 @@ bool Supervisor::step(const Config& cfg, uint32_t sensor_faults, uint64_t now_us
   }
   if (overrun) {
     a |= kFaultTickOverrun;
-    if (overruns_ != UINT32_MAX) ++overruns_;
+    if (overruns_ != 0xffffffffu) ++overruns_;
   }
   raised_ = a & ~active_;
   cleared_ = active_ & ~a;
