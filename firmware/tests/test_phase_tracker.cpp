@@ -426,6 +426,29 @@ TEST(PhaseTracker, LockedEstimateShrugsOffSingleOutliers) {
   EXPECT_LE(sq.rms_deg(), 3.0);
 }
 
+// A slower sensor setting (higher OSR): 250 Hz samples. The gains are per
+// sample, so lock takes twice as long in time; tracking stays within spec.
+TEST(PhaseTracker, SlowerSampleRateStillTracks) {
+  const double rates[] = {0.5, 1.0, 2.0};
+  for (double f : rates) {
+    Scenario s;
+    s.f0_hz = s.f1_hz = f;
+    s.period_us = 4000;
+    s.deliver_us = 2100;
+    s.duration_s = 10.0;
+    std::vector<TickRecord> rec = run(s);
+    double t_lock = settled_lock_s(rec, 0.0, s.duration_s);
+    ASSERT_GT(t_lock, 0.0) << f;
+    EdgeStats sq, sn;
+    edge_errors(rec, t_lock, &sq, &sn);
+    std::printf("250 Hz samples, f=%.1f Hz: lock %.3f rev, square edge rms %.2f deg\n", f, t_lock * f,
+                sq.rms_deg());
+    EXPECT_LE(t_lock * f, 1.5);
+    EXPECT_LE(sq.rms_deg(), 3.0);
+    EXPECT_NEAR(rec.back().freq_hz, f, 0.01 * f + 0.005);
+  }
+}
+
 TEST(PhaseTracker, NeverLocksOnNoise) {
   Scenario s;
   s.garbage_from_s = 0.0;
