@@ -52,10 +52,12 @@ def test_bench_process_with_control_socket(tmp_path: Path, native_lib: str) -> N
         ctl = BenchClient(control)
         with meeso.connect(str(link)) as rig:
             assert rig.identify().board == "native"
-            a0 = ctl.magnet_angle_rad()
+            first = ctl.call("angle")
             time.sleep(0.25)
-            a1 = ctl.magnet_angle_rad()
-            assert (a1 - a0) == pytest.approx(2 * math.pi * 0.25, abs=0.3)  # 1 Hz, real time
+            later = ctl.call("angle")
+            assert later["t_s"] > first["t_s"]  # simulated time runs
+            for reply in (first, later):  # the default source turns at 1 Hz from angle 0
+                assert reply["magnet_angle_rad"] == pytest.approx(2 * math.pi * reply["t_s"])
             ctl.inject_fault("unplug", True)
             deadline = time.monotonic() + 5
             while not rig.status().faults & 0x01 and time.monotonic() < deadline:

@@ -195,10 +195,9 @@ def silent_pty() -> Iterator[str]:
 
 
 def test_timeout(silent_pty: str, cli_nobench: Cli) -> None:
-    t0 = time.monotonic()
-    with pytest.raises(meeso.ReplyTimeout, match="meeso firmware running"):
+    with pytest.raises(meeso.ReplyTimeout, match="meeso firmware running") as exc:
         meeso.connect(silent_pty, timeout_s=0.2, retries=1)
-    assert time.monotonic() - t0 >= 0.4  # two attempts were made
+    assert exc.value.attempts == 2 and exc.value.request == "id"
     r = cli_nobench("info", "--timeout", "0.2", "--port", silent_pty, port=False)
     assert r.code == 3 and "no reply" in r.err
 
