@@ -1,0 +1,289 @@
+// Acceptance tests through the whole firmware: the emulated MLX90393 sees a
+// rotating dipole (tests/vdue_harness.h) with ~2 deg RMS angle noise; the
+// firmware is calibrated from a few revolutions of raw samples
+// (calibration_from_moments, zero_rad from the known geometry), then
+//   - SQUARE / SINE output edges lie within 3 deg RMS of the commanded magnet
+//     angle after lock, at 0.25 / 0.5 / 1 / 2 / 4 Hz;
+//   - lock comes within 1.5 revolutions, and again after a frequency step;
+//   - DELAY at exactly 1 Hz equals Eq. 13 within one tick.
+// Edge errors are measured against the true magnet angle at the tick edge
+// where the DAC code changed. Figures are printed for the report.
+#include <gtest/gtest.h>
+
+#include <math.h>
+#include <stdio.h>
+
+#include <string>
+#include <vector>
+
+#include "field_calibration.h"
+#include "vdue_harness.h"
+
+namespace {
+
+using meeso_test::DipoleSource;
+using meeso_test::Harness;
+using meeso_test::wrap_pi_d;
+
+const double kDeg = M_PI / 180.0;
+
+struct Rig {
+  explicit Rig(double f_hz, double noise_deg = 2.0, uint64_t seed = 3) : h(seed) {
+    src.f_hz = f_hz;
+    src.theta0 = 0.3;
+    h.due.sensor().set_field_source(&src);
+    h.due.sensor().set_noise_ut(static_cast<float>(src.noise_for_angle_deg(noise_deg)));
+  }
+
+  uint64_t now_us() const { return h.due.now_us(); }
+  double revs_per_tick() const { return fabs(src.f_hz) * 1e-3; }
+
+  // Moments over whole revolutions of the fresh samples, then the cal.* params.
+  void calibrate(int revolutions = 2) {
+    h.step(100);  // sensor init
+    meeso::CalMoments m;
+    const uint32_t ticks = static_cast<uint32_t>(lround(revolutions * 1000.0 / fabs(src.f_hz)));
+    uint32_t seen = h.due.fw().samples();
+    for (uint32_t i = 0; i < ticks; ++i) {
+      h.step();
+      if (h.due.fw().samples() != seen) {
+        seen = h.due.fw().samples();
+        m.add(h.due.fw().last_sample().bx_ut, h.due.fw().last_sample().by_ut);
+      }
+    }
+    meeso::CalConfig cal = h.due.fw().config().cal;
+    // The in-plane dipole field turns opposite to the magnet: mirror. With
+    // B - c = k (2 cos th, -sin th) the mirrored whitening gives (cos th, sin th),
+    // so the known geometry says zero_rad = 0.
+    ASSERT_TRUE(meeso::calibration_from_moments(m, true, &cal));
+    cal.zero_rad = 0.0f;
+    const struct {
+      const char* name;
+      float v;
+    } sets[] = {{"cal.offset_x_ut", cal.offset_x_ut}, {"cal.offset_y_ut", cal.offset_y_ut}, {"cal.w_xx", cal.w_xx},
+                {"cal.w_xy", cal.w_xy},               {"cal.w_yx", cal.w_yx},               {"cal.w_yy", cal.w_yy},
+                {"cal.zero_rad", cal.zero_rad}};
+    for (const auto& s : sets) {
+      char line[96];
+      snprintf(line, sizeof line, "set %s %.9g", s.name, static_cast<double>(s.v));
+      const std::string r = h.request(line);
+      ASSERT_EQ(0u, r.find(std::string("ok set ") + s.name + "=")) << r;
+    }
+    h.step(1);  // the last change is adopted: tracking starts afresh here
+    t_start_us = now_us();
+  }
+
+  // RMS angle error of n raw samples under the calibration in force: checks
+  // that the rig really shows the ~2 deg of noise the acceptance asks for.
+  double sample_noise_deg(int n) {
+    double s2 = 0.0;
+    int got = 0;
+    uint32_t seen = h.due.fw().samples();
+    while (got < n) {
+      h.step();
+      if (h.due.fw().samples() == seen) continue;
+      seen = h.due.fw().samples();
+      const meeso::FieldSample& fs = h.due.fw().last_sample();
+      const double meas = meeso::field_angle_rad(h.due.fw().config().cal, fs.bx_ut, fs.by_ut);
+      const double err = wrap_pi_d(meas - src.angle_at(fs.t_us));
+      s2 += err * err;
+      ++got;
+    }
+    return sqrt(s2 / n) / kDeg;
+  }
+
+  // Ticks until the tracker locks, at most max_ticks; -1 if it never does.
+  long ticks_to_lock(long max_ticks) {
+    for (long i = 0; i < max_ticks; ++i) {
+      if (h.due.fw().lock() == meeso::LockState::kLocked) return i;
+      h.step();
+    }
+    return -1;
+  }
+
+  // Runs n ticks and collects the angle error of every output edge. `low` is
+  // the code-level test for "output low".
+  struct Edges {
+    std::vector<double> rising, falling;  // true angle at the edge minus commanded, rad
+    double rms_deg() const {
+      double s = 0.0;
+      size_t n = 0;
+      for (double e : rising) s += e * e, ++n;
+      for (double e : falling) s += e * e, ++n;
+      return n ? sqrt(s / n) / kDeg : 1e9;
+    }
+    size_t count() const { return rising.size() + falling.size(); }
+  };
+  Edges edges(uint32_t n, double rise_at_rad, double fall_at_rad, double threshold_v) {
+    Edges e;
+    bool was_high = h.due.v_out() > threshold_v;
+    for (uint32_t i = 0; i < n; ++i) {
+      h.step();
+      const bool high = h.due.v_out() > threshold_v;
+      if (high != was_high) {
+        const double th = src.angle_at(now_us());
+        (high ? e.rising : e.falling).push_back(wrap_pi_d(th - (high ? rise_at_rad : fall_at_rad)));
+      }
+      was_high = high;
+    }
+    return e;
+  }
+
+  Harness h;
+  DipoleSource src;
+  uint64_t t_start_us = 0;
+};
+
+const double kRates[] = {0.25, 0.5, 1.0, 2.0, 4.0};
+
+TEST(SystemPhase, SquareEdgesWithin3DegRmsAndLockWithinOneAndAHalfTurns) {
+  for (double f : kRates) {
+    SCOPED_TRACE(testing::Message() << f << " Hz");
+    Rig r(f);
+    r.calibrate();
+    ASSERT_EQ("ok square amplitude_v=3 phase_deg=270 duty=0.5", r.h.request("square amplitude_v=3 phase_deg=270"));
+    const long lock = r.ticks_to_lock(static_cast<long>(3.0 / r.revs_per_tick()));
+    ASSERT_GE(lock, 0) << "never locked";
+    const double lock_revs = (r.now_us() - r.t_start_us) * 1e-6 * f;
+    EXPECT_LE(lock_revs, 1.5);
+    r.h.step(static_cast<uint32_t>(0.25 / r.revs_per_tick()));  // settle a quarter turn after lock
+    // phi = 270 deg: high while frac((th + phi) / 2pi) < 0.5, i.e. rising at th = -phi.
+    const double phi = 270.0 * kDeg;
+    const Rig::Edges e = r.edges(static_cast<uint32_t>(4.0 / r.revs_per_tick()), -phi, M_PI - phi, 1.5);
+    EXPECT_GE(e.count(), 7u);
+    EXPECT_LE(e.rms_deg(), 3.0);
+    const double noise = r.sample_noise_deg(400);  // the acceptance's ~2 deg, as the firmware saw it
+    EXPECT_GT(noise, 1.5);
+    EXPECT_LT(noise, 2.6);
+    printf("[figures] square %.2f Hz: sample noise %.2f deg RMS, lock %.2f rev, %zu edges, edge error %.2f deg RMS\n",
+           f, noise, lock_revs, e.count(), e.rms_deg());
+  }
+}
+
+TEST(SystemPhase, SineZeroCrossingsWithin3DegRms) {
+  for (double f : kRates) {
+    SCOPED_TRACE(testing::Message() << f << " Hz");
+    Rig r(f, 2.0, 17);
+    r.calibrate();
+    ASSERT_EQ("ok sine amplitude_v=3 phase_deg=45 offset_v=0", r.h.request("sine amplitude_v=3 phase_deg=45"));
+    const long lock = r.ticks_to_lock(static_cast<long>(3.0 / r.revs_per_tick()));
+    ASSERT_GE(lock, 0) << "never locked";
+    const double lock_revs = (r.now_us() - r.t_start_us) * 1e-6 * f;
+    EXPECT_LE(lock_revs, 1.5);
+    r.h.step(static_cast<uint32_t>(0.25 / r.revs_per_tick()));
+    // 3 sin(th + phi) crosses zero upwards at th = -phi, downwards at pi - phi.
+    const double phi = 45.0 * kDeg;
+    const Rig::Edges e = r.edges(static_cast<uint32_t>(4.0 / r.revs_per_tick()), -phi, M_PI - phi, 0.0);
+    EXPECT_GE(e.count(), 7u);
+    EXPECT_LE(e.rms_deg(), 3.0);
+    printf("[figures] sine %.2f Hz: lock after %.2f rev, %zu crossings, error %.2f deg RMS\n", f, lock_revs,
+           e.count(), e.rms_deg());
+  }
+}
+
+TEST(SystemPhase, RelocksAfterAFrequencyStep) {
+  const double steps[][2] = {{1.0, 2.0}, {2.0, 0.5}};
+  for (const auto& s : steps) {
+    SCOPED_TRACE(testing::Message() << s[0] << " -> " << s[1] << " Hz");
+    Rig r(s[0]);
+    r.calibrate();
+    ASSERT_TRUE(r.h.request("square").find("ok square") == 0);
+    ASSERT_GE(r.ticks_to_lock(4000), 0);
+    r.h.step(1000);
+    r.src.t_step_us = r.now_us() + 1;  // phase-continuous step
+    r.src.f2_hz = s[1];
+    r.h.step(1);
+    const uint32_t settle = static_cast<uint32_t>(lround(1.5 * 1000.0 / s[1]));
+    bool lost = false;
+    for (uint32_t i = 0; i < settle; ++i) {
+      r.h.step();
+      lost |= r.h.due.fw().lock() != meeso::LockState::kLocked;
+    }
+    EXPECT_EQ(meeso::LockState::kLocked, r.h.due.fw().lock()) << "locked again 1.5 turns after the step";
+    EXPECT_NEAR(s[1], r.h.due.fw().freq_hz(), 0.05 * s[1]);  // one noisy instantaneous estimate
+    const double phi = 270.0 * kDeg;
+    const Rig::Edges e = r.edges(static_cast<uint32_t>(lround(3.0 * 1000.0 / s[1])), -phi, M_PI - phi, 1.5);
+    EXPECT_GE(e.count(), 5u);
+    EXPECT_LE(e.rms_deg(), 3.0);
+    printf("[figures] step %.1f -> %.1f Hz: %s during the first 1.5 turns, then %.2f deg RMS over %zu edges\n", s[0],
+           s[1], lost ? "lock dropped and regained" : "lock held", e.rms_deg(), e.count());
+  }
+}
+
+// Eq. 13: u = 3 V when the magnetometer signal k samples ago was above its
+// midpoint. Computed here from the held samples the firmware saw (the
+// paper's b_m is the sampled, held sensor signal), then compared tick by tick.
+TEST(SystemPhase, DelayAtOneHertzEqualsEquation13WithinOneTick) {
+  Rig r(1.0);
+  r.calibrate();
+  const float mid = r.h.due.fw().config().cal.offset_y_ut;
+  ASSERT_EQ("ok delay samples=250 amplitude_v=3", r.h.request("delay samples=250 amplitude_v=3"));
+  r.h.step(2);  // adopted
+  const int k = 250;
+  std::vector<int> bit;   // bit[j]: held Y sample above its midpoint after tick j
+  std::vector<int> high;  // high[j]: DAC at the high level after tick j
+  for (int j = 0; j < 3000; ++j) {
+    r.h.step();
+    bit.push_back(r.h.due.fw().by_ut() > mid ? 1 : 0);
+    high.push_back(r.h.due.v_out() > 1.5 ? 1 : 0);
+  }
+  // The DAC after tick m carries the code computed in tick m-1 from the bit
+  // pushed k pushes before: bit[m - 1 - k]. Allow one tick either way.
+  int checked = 0, exact = 0, transitions = 0;
+  for (int m = k + 3; m < 3000; ++m) {
+    const int e = bit[m - 1 - k];
+    exact += high[m] == e;
+    const bool ok = high[m] == e || high[m] == bit[m - k] || high[m] == bit[m - 2 - k];
+    ASSERT_TRUE(ok) << "tick " << m;
+    transitions += high[m] != high[m - 1];
+    ++checked;
+  }
+  EXPECT_GE(transitions, 4);  // ~2 per turn over ~2.7 turns (plus any chatter near the midpoint)
+  printf("[figures] delay k=250 @1 Hz: %d ticks checked, %d exact, rest within one tick, %d transitions\n",
+         checked, exact, transitions);
+}
+
+// Against the true field: with a clean signal, the DAC's transitions follow
+// Eq. 13 on the true By(t - k Ts) late by only the sensor pipeline (the
+// conversion and the 2-tick sample period), a few ms.
+TEST(SystemPhase, DelayTransitionsFollowTheTrueFieldWithinThePipelineDelay) {
+  Rig r(1.0, 0.0);
+  r.calibrate();
+  ASSERT_EQ("ok delay samples=250 amplitude_v=3", r.h.request("delay samples=250"));
+  r.h.step(400);
+  const double cy = r.src.cy_ut;
+  bool was = r.h.due.v_out() > 1.5;
+  int n = 0;
+  double worst_ms = 0.0;
+  for (int j = 0; j < 3000; ++j) {
+    r.h.step();
+    const bool hi = r.h.due.v_out() > 1.5;
+    if (hi != was) {
+      // The true Eq. 13 transition: By(t - 250 ms) crosses cy, i.e. sin(theta(t - 0.25 s)) crosses 0.
+      // Search back from now for the latest true crossing time.
+      const uint64_t t = r.now_us();
+      double lag_ms = -1.0;
+      for (int back = 0; back < 20; ++back) {
+        const uint64_t tc = t - static_cast<uint64_t>(back) * 1000u - 250000u;
+        const uint64_t tp = tc - 1000u;
+        float b_now[3], b_prev[3];
+        r.src.field_at(tc, b_now);
+        r.src.field_at(tp, b_prev);
+        if ((b_now[1] > cy) != (b_prev[1] > cy)) {
+          lag_ms = back;
+          break;
+        }
+      }
+      ASSERT_GE(lag_ms, 0.0) << "a DAC transition with no true Eq. 13 transition in the last 20 ms";
+      if (lag_ms > worst_ms) worst_ms = lag_ms;
+      ++n;
+    }
+    was = hi;
+  }
+  EXPECT_GE(n, 5);
+  EXPECT_LE(worst_ms, 5.0);
+  printf("[figures] delay vs true field: %d transitions, latest %.0f ms after Eq. 13 on the true field\n", n,
+         worst_ms);
+}
+
+}  // namespace
