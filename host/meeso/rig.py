@@ -207,6 +207,8 @@ class Rig:
         self._history_lock = threading.Lock()
         self._boot_seen = threading.Condition()
         self._reapplying = threading.Lock()
+        self._reapply_done = threading.Condition()
+        self._reapply_pending = 0
         transport.event_callbacks.append(self._on_event)
 
     # ------------------------------------------------------------ plumbing ---
@@ -296,6 +298,10 @@ class Rig:
             self._boot_seen.notify_all()
         if old is None:
             return
+        reapply = self.reapply and bool(self._history)
+        if reapply:  # counted before device_resets moves, so wait_reapplied() sees it
+            with self._reapply_done:
+                self._reapply_pending += 1
         self.device_resets += 1
         log.warning("device reset detected (%s): boot id %s -> %s", how, old, boot)
         if self.on_reset is not None:
@@ -303,28 +309,34 @@ class Rig:
                 self.on_reset(self, old, boot)
             except Exception:
                 log.exception("on_reset callback failed")
-        if self.reapply and self._history:
+        if reapply:
             # Never from the reader thread: it must keep routing our replies.
             threading.Thread(target=self._reapply, name="meeso-reapply", daemon=True).start()
 
     def _reapply(self) -> None:
-        with self._reapplying:
-            for body in self.history:
-                try:
-                    self.request(body)
-                except (DeviceError, ReplyTimeout, MalformedLine) as exc:
-                    self.reapply_errors.append(f"{body}: {exc}")
-                    log.warning("reapply of %r failed: %s", body, exc)
-                except Exception as exc:
-                    self.reapply_errors.append(f"{body}: {exc}")
-                    return
+        try:
+            with self._reapplying:
+                self._reapply_all()
+        finally:
+            with self._reapply_done:
+                self._reapply_pending -= 1
+                self._reapply_done.notify_all()
+
+    def _reapply_all(self) -> None:
+        for body in self.history:
+            try:
+                self.request(body)
+            except (DeviceError, ReplyTimeout, MalformedLine) as exc:
+                self.reapply_errors.append(f"{body}: {exc}")
+                log.warning("reapply of %r failed: %s", body, exc)
+            except Exception as exc:  # the port is gone: nothing more to send
+                self.reapply_errors.append(f"{body}: {exc}")
+                return
 
     def wait_reapplied(self, timeout_s: float = 5.0) -> bool:
-        """Block until a running reapply has finished (True) or timeout."""
-        got = self._reapplying.acquire(timeout=timeout_s)
-        if got:
-            self._reapplying.release()
-        return got
+        """Block until every reapply started so far has finished (True) or timeout."""
+        with self._reapply_done:
+            return self._reapply_done.wait_for(lambda: self._reapply_pending == 0, timeout_s)
 
     # ----------------------------------------------------------- commands ---
     def identify(self) -> Identity:

@@ -67,6 +67,7 @@ class VirtualBench:
                 self.link_path.unlink()
             self.link_path.symlink_to(self.pty_path)
         self.ticks = 0
+        self._boot_tick = 0  # bench tick at which the device's tick count was 0
         self.skipped_ticks = 0
         self.late_batches = 0
         self._rx_pending = b""
@@ -96,6 +97,7 @@ class VirtualBench:
             self.fw.step(1)  # let the tick adopt it
         self.fw.tx_read(1 << 16)  # those replies were ours, not the host's
         self.ticks = self.fw.get_state().tick  # keep the true angle on the device's clock
+        self._boot_tick = 0
 
     def calibrate_from_source(self) -> bool:
         """Load the field source's geometric calibration (cal.*), if it has one."""
@@ -122,8 +124,14 @@ class VirtualBench:
         self.call(lambda: self.fw.inject_fault(fault, active))
 
     def reset_device(self) -> None:
-        """Press the reset button: a new boot id and banner follow."""
-        self.call(self.fw.reset)
+        """Press the reset button: a new boot id and banner follow. The magnet
+        keeps turning; the device's tick count starts again from 0."""
+
+        def press() -> None:
+            self.fw.reset()
+            self._boot_tick = self.ticks - self.fw.get_state().tick
+
+        self.call(press)
 
     def state(self) -> NativeState:
         return self.call(self.fw.get_state)
@@ -135,6 +143,11 @@ class VirtualBench:
     def magnet_angle_rad(self, t_s: float | None = None) -> float:
         """The true magnet angle (unwrapped) at t_s, default: now in simulated time."""
         return self.source.magnet_angle_rad(self.sim_time_s if t_s is None else t_s)
+
+    def magnet_angle_at_tick(self, device_tick: int) -> float:
+        """The true magnet angle at a tick the device reported (status, telemetry),
+        also after a device reset restarted its tick count."""
+        return self.source.magnet_angle_rad((self._boot_tick + device_tick) * TICK_S)
 
     # --------------------------------------------------------------- loop ---
     def start(self) -> VirtualBench:

@@ -177,7 +177,7 @@ def test_calibrate_sensor_recovers_the_bench_geometry(cli: Cli, bench: VirtualBe
         st = cli("status", "--json").json()
         if st["lock"] != "locked":
             continue
-        truth = src.magnet_angle_rad((st["tick"] + 1) * 1e-3)
+        truth = bench.magnet_angle_at_tick(st["tick"] + 1)
         errs.append(abs(math.remainder(st["theta_rad"] - truth, 2 * math.pi)))
         if len(errs) == 5:
             break

@@ -82,7 +82,6 @@ def test_reset_with_reapply_restores_everything_in_order(bench: VirtualBench) ->
         assert rig.history[-2:] == ["set delay.axis x", "set cal.w_xx 0.0005"]
         bench.reset_device()
         assert _wait(lambda: rig.device_resets == 1)
-        time.sleep(0.05)
         assert rig.wait_reapplied(5.0)
         after = {name: rig.get(name) for name in before}
         assert after == before
@@ -300,15 +299,27 @@ def test_calibrated_bench_reads_the_true_magnet_angle(source: str, native_lib: s
     bench = VirtualBench(load_source(source), seed=6)
     assert bench.calibrate_from_source()
     bench.start()
+
+    def angle_errors(rig: meeso.Rig) -> list[float]:
+        assert _wait(lambda: rig.status().lock == "locked", 6.0)
+        errs = []
+        for _ in range(5):
+            st = rig.status()
+            truth = bench.magnet_angle_at_tick(st.tick + 1)  # theta is for the next edge
+            errs.append(abs(math.remainder(st.theta_rad - truth, 2 * math.pi)))
+        return errs
+
     try:
-        with meeso.connect(bench.port) as rig:
-            assert _wait(lambda: rig.status().lock == "locked", 6.0)
-            errs = []
-            for _ in range(5):
-                st = rig.status()
-                truth = bench.source.magnet_angle_rad((st.tick + 1) * 1e-3)
-                errs.append(abs(math.remainder(st.theta_rad - truth, 2 * math.pi)))
-            assert max(errs) < 0.06, errs
+        with meeso.connect(bench.port, reapply=True) as rig:
+            assert max(angle_errors(rig)) < 0.06
+            # after a reset (the device's tick restarts) the re-applied calibration
+            # reads the same magnet again
+            rig.adopt(rig.params())
+            bench.reset_device()
+            assert _wait(lambda: rig.device_resets == 1)
+            assert rig.wait_reapplied()
+            assert rig.reapply_errors == []
+            assert max(angle_errors(rig)) < 0.06
             # the frequency estimate settles on the magnet's 1 Hz within a turn or two
             assert _wait(lambda: abs(rig.status().freq_hz - 1.0) < 0.01, 4.0)
     finally:
