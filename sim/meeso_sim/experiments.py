@@ -234,8 +234,8 @@ def table1(
         }
     tab = Table1(trials=trials, times_s=times, controller=controller)
     tab.notes.append(
-        "times from crossing x = 0; the paper's robot also fought water drag and a tether, "
-        "which this model leaves out (as its WEBOTS model did)"
+        "times from crossing x = 0; model calibrated to the constant-voltage results (Fig. 4a) "
+        "and the 2 mm/turn step, never to the square-law outcomes (docs/simulation.md)"
     )
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)

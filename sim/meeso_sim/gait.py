@@ -22,15 +22,14 @@ import numpy as np
 import numpy.typing as npt
 
 from .magnet import MagnetTrials, dipole_direction
-from .magnetics import dipole_force, dipole_torque
 from .params import DEFAULT, MU0, SimParams
 
 Array = npt.NDArray[np.float64]
 
 _K = MU0 / (4 * np.pi)
-_GRID = np.linspace(-0.04, 0.04, 9)  # local search window around the last alpha (rad)
+_GRID = np.linspace(-0.05, 0.05, 11)  # local search window around the last alpha (rad)
 _GRID_START = np.linspace(-1.2, 1.2, 241)
-_NEWTON_STEPS = 2
+_NEWTON_STEPS = 1
 
 
 @dataclass(frozen=True)
@@ -56,6 +55,37 @@ def _mag_energy(px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Arr
     return -_K * (3.0 * mar * mr - r2 * mma) / (r2 * r2 * np.sqrt(r2))
 
 
+def _sinc(a: Array) -> Array:
+    """sin(a)/a (cheaper than np.sinc's normalised form; the series below 1e-4)."""
+    a = np.asarray(a, dtype=float)
+    small = np.abs(a) < 1e-4
+    safe = np.where(small, 1.0, a)
+    return np.where(small, 1.0 - a * a / 6.0, np.sin(safe) / safe)
+
+
+def _mag_loads(
+    px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Array
+) -> tuple[Array, Array, Array]:
+    """(F_x, F_z, T_y) on an in-plane foot dipole (mx, 0, mz) at (px, 0, pz) from the
+    actuator: F = ∇(m·B) (Eq. 2), T = m × B (Eq. 3), by components."""
+    rx = px - r_a[..., 0]
+    ry = -r_a[..., 1]
+    rz = pz - r_a[..., 2]
+    r2 = rx * rx + ry * ry + rz * rz
+    inv_r5 = 1.0 / (r2 * r2 * np.sqrt(r2))
+    max_, may, maz = m_a[..., 0], m_a[..., 1], m_a[..., 2]
+    mar = max_ * rx + may * ry + maz * rz
+    mr = mx * rx + mz * rz
+    mma = mx * max_ + mz * maz
+    f = 3.0 * _K * inv_r5
+    corr = 5.0 * mar * mr / r2
+    fx = f * (mar * mx + mr * max_ + mma * rx - corr * rx)
+    fz = f * (mar * mz + mr * maz + mma * rz - corr * rz)
+    bx = _K * inv_r5 * (3.0 * mar * rx - max_ * r2)
+    bz = _K * inv_r5 * (3.0 * mar * rz - maz * r2)
+    return fx, fz, mz * bx - mx * bz
+
+
 class Geometry:
     """Kinematics of the feet and the arc body (all lengths in m).
 
@@ -73,7 +103,7 @@ class Geometry:
         self.attach = p.body.attach_height_m
 
     def chord(self, a: Array) -> Array:
-        return self.lb * np.sinc(a / np.pi)
+        return self.lb * _sinc(a)
 
     def centre_z(self, a: Array) -> Array:
         return self.rho + (self.r - self.rho) * np.cos(a)
@@ -107,26 +137,12 @@ class GaitModel:
         self.k_floor = params.body.floor_stiffness_n_m_rad / (params.body.length_m / 4.0) ** 2
 
     # ------------------------------------------------------------- energy --
-    def _feet(self, a: Array, x: Array) -> tuple[Array, Array, Array, Array]:
-        """Foot dipole positions and moments for alpha a (any shape) and robot x (same)."""
-        g = self.geo
-        half = 0.5 * g.chord(a)
-        z = g.centre_z(a)
-        zero = np.zeros_like(a)
-        p1 = np.stack([x - half, zero, z], axis=-1)
-        p2 = np.stack([x + half, zero, z], axis=-1)
-        pol = float(self.p.rear_foot_polarity) * self.m
-        c, s = np.cos(a), np.sin(a)
-        m1 = pol * np.stack([c, zero, s], axis=-1)
-        m2 = -pol * np.stack([c, zero, -s], axis=-1)
-        return p1, p2, m1, m2
-
     def energy(self, a: Array, x: Array, m_a: Array, r_a: Array, a_ipmc: Array) -> Array:
         """Potential energy (J); a, x, a_ipmc broadcast together, m_a/r_a end in a 3-vector."""
         g = self.geo
         lb = g.lb
         c, s = np.cos(a), np.sin(a)
-        d = g.lb * np.sinc(a / np.pi)
+        d = g.lb * _sinc(a)
         z = g.rho + (g.r - g.rho) * c
         u = 2.0 * self.ei / lb * (a - a_ipmc) ** 2 + 2.0 * self.w * z
         u = u + _K * self.m**2 / d**3 * (1.0 + c**2)
@@ -165,24 +181,23 @@ class GaitModel:
     ) -> tuple[Array, Array, Array, Array]:
         """(N_rear, N_front, N_body, F_x): floor reactions and the actuator's pull along x."""
         g = self.geo
-        p1, p2, m1, m2 = self._feet(a, x)
-        f1 = dipole_force(m_a, r_a, m1, p1)
-        f2 = dipole_force(m_a, r_a, m2, p2)
-        t1 = dipole_torque(m_a, r_a, m1, p1)
-        t2 = dipole_torque(m_a, r_a, m2, p2)
-        c1x = p1[:, 0] - g.contact_offset(a)
-        c2x = p2[:, 0] - g.contact_offset(-a)
+        half = 0.5 * g.chord(a)
+        z = g.centre_z(a)
+        pol = float(self.p.rear_foot_polarity) * self.m
+        c, s = np.cos(a), np.sin(a)
+        x1, x2 = x - half, x + half
+        f1x, f1z, t1 = _mag_loads(x1, z, pol * c, pol * s, m_a, r_a)
+        f2x, f2z, t2 = _mag_loads(x2, z, -pol * c, pol * s, m_a, r_a)
+        c1x = x1 - g.contact_offset(a)
+        c2x = x2 - g.contact_offset(-a)
         span = np.maximum(c2x - c1x, 1e-4)
         n_b = self.k_floor * g.penetration(a)
-
-        def moment_y(p: Array, f: Array) -> Array:
-            rx, rz = p[:, 0] - c1x, p[:, 2]
-            return rz * f[:, 0] - rx * (f[:, 2] - self.w)
-
-        m_rest = moment_y(p1, f1) + moment_y(p2, f2) + t1[:, 1] + t2[:, 1]
+        # moments about the rear contact, y component: (r x F)_y = r_z F_x - r_x F_z
+        m_rest = z * (f1x + f2x) - (x1 - c1x) * (f1z - self.w) - (x2 - c1x) * (f2z - self.w)
+        m_rest = m_rest + t1 + t2
         n2 = (m_rest - (x - c1x) * n_b) / span
-        n1 = 2 * self.w - f1[:, 2] - f2[:, 2] - n_b - n2
-        return n1, n2, n_b, f1[:, 0] + f2[:, 0]
+        n1 = 2 * self.w - f1z - f2z - n_b - n2
+        return n1, n2, n_b, f1x + f2x
 
     # --------------------------------------------------------- stick-slip --
     def _slide(
@@ -304,6 +319,8 @@ class GaitModel:
         x = np.asarray(start_x_m, dtype=float).copy()
         m_a, r_a = actuator(0)
         a = self._minimise(np.zeros(n), _GRID_START, x, m_a, r_a, moment_n_m[:, 0] * lb2ei)
+        for _ in range(3):  # settle on the local grid so an unchanged input keeps alpha still
+            a = self._minimise(a, _GRID, x, m_a, r_a, moment_n_m[:, 0] * lb2ei)
         a1 = x - 0.5 * geo.chord(a) - geo.anchor_offset(a)
         a2 = a1 + geo.anchor_separation(a)
         s_prev = geo.anchor_separation(a)

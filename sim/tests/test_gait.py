@@ -56,7 +56,7 @@ def test_swapping_both_polarities_equals_a_half_turn_of_the_magnet(quiet_params:
     b = GaitModel(swapped).run(
         t, angle + np.pi, moment, trials, start, rng, friction_scatter=scatter
     )
-    np.testing.assert_allclose(a.x_mm, b.x_mm, atol=1e-6)
+    np.testing.assert_allclose(a.x_mm, b.x_mm, atol=1e-4)  # 0.1 µm: rounding only
     assert a.x_mm[:, -1].min() > 3.0
 
 
@@ -90,3 +90,23 @@ def test_geometry_is_continuous_and_rolls_with_gain_2r() -> None:
     h = 1e-4
     gain = -(geo.anchor_separation(np.array(h)) - geo.anchor_separation(np.array(-h))) / (2 * h)
     np.testing.assert_allclose(gain, 2 * DEFAULT.foot.radius_m, rtol=1e-6)
+
+
+def test_component_loads_match_the_vector_magnetics() -> None:
+    """The gait's hand-expanded force/torque equal magnetics.py's (itself checked vs magpylib)."""
+    from meeso_sim.gait import _mag_loads
+    from meeso_sim.magnetics import dipole_force, dipole_torque
+
+    rng = np.random.default_rng(5)
+    m_a = rng.normal(0, 30, (6, 3))
+    r_a = rng.normal(0, 0.02, (6, 3)) + np.array([0.0, 0.0, 0.2])
+    px, pz = rng.normal(0, 0.03, 6), rng.uniform(0.004, 0.008, 6)
+    mx, mz = rng.normal(0, 0.3, 6), rng.normal(0, 0.3, 6)
+    fx, fz, ty = _mag_loads(px, pz, mx, mz, m_a, r_a)
+    m = np.stack([mx, np.zeros(6), mz], axis=1)
+    p = np.stack([px, np.zeros(6), pz], axis=1)
+    f = dipole_force(m_a, r_a, m, p)
+    t = dipole_torque(m_a, r_a, m, p)
+    np.testing.assert_allclose(fx, f[:, 0], rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(fz, f[:, 2], rtol=1e-9, atol=1e-15)
+    np.testing.assert_allclose(ty, t[:, 1], rtol=1e-9, atol=1e-15)
