@@ -208,6 +208,7 @@ class Rig:
         self._boot_seen = threading.Condition()
         self._reapplying = threading.Lock()
         self._reapply_done = threading.Condition()
+        self._keepalive_stop: threading.Event | None = None
         self._reapply_pending = 0
         transport.event_callbacks.append(self._on_event)
 
@@ -479,8 +480,34 @@ class Rig:
             if time.monotonic() > deadline:
                 raise ReplyTimeout("reset (waiting for a new boot id)", timeout_s, 1)
 
+    # ---------------------------------------------------------- keepalive ---
+    def start_keepalive(self, period_s: float = 0.2) -> None:
+        """Ping every period_s from a background thread, so a device with
+        sup.host_timeout_ms set keeps its output on while this host lives (and
+        turns it off by itself when the host dies or hangs)."""
+        self.stop_keepalive()
+        stop = threading.Event()
+
+        def beat() -> None:
+            while not stop.wait(period_s):
+                try:
+                    self.ping()
+                except Exception as exc:  # the supervisor will notice the silence
+                    log.warning("keepalive ping failed: %s", exc)
+                    if self.transport.lost is not None:
+                        return
+
+        self._keepalive_stop = stop
+        threading.Thread(target=beat, name="meeso-keepalive", daemon=True).start()
+
+    def stop_keepalive(self) -> None:
+        if self._keepalive_stop is not None:
+            self._keepalive_stop.set()
+            self._keepalive_stop = None
+
     # ----------------------------------------------------------- lifetime ---
     def close(self) -> None:
+        self.stop_keepalive()
         self.transport.close()
 
     def __enter__(self) -> Rig:

@@ -334,3 +334,19 @@ def test_refused_stream_rate_leaves_telemetry_off(bench: VirtualBench) -> None:
         assert "allowed" in str(exc.value)
         assert not rig.transport.telemetry_enabled.is_set()
         assert rig.get("tele.rate_hz") == 0
+
+
+def test_keepalive_holds_off_the_host_timeout(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.set("sup.host_timeout_ms", 300)
+        rig.start_keepalive(0.05)
+        rig.dc(1.0)
+        time.sleep(0.6)  # twice the timeout: only the keepalive's pings feed it
+        st = rig.status()
+        assert st.mode == "dc" and not st.latched & 0x20
+        rig.stop_keepalive()
+        # silence: the device's supervisor turns the output off by itself
+        bench_state = lambda: bench.state()  # noqa: E731 - reads without talking to the device
+        assert _wait(lambda: bench_state().faults_latched & 0x20, 5.0)
+        st = rig.status()
+        assert abs(st.v_cmd_v) < 0.002 and st.latched & 0x20
