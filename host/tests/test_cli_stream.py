@@ -144,3 +144,15 @@ def test_stream_survives_a_device_reset(cli: Cli, bench: VirtualBench, tmp_path:
     # and so did the mode
     assert cli("get", "mode", "--json").json()["value"] == "square"
     assert cli("get", "square.amplitude_v", "--json").json()["value"] == 2
+
+
+def test_stream_keeps_a_host_timeout_fed(cli: Cli, tmp_path: Path) -> None:
+    assert cli("set", "sup.host_timeout_ms", "400").code == 0
+    assert cli("dc", "1").code == 0
+    out = tmp_path / "fed.csv"
+    r = cli("stream", "--duration", "2", "--rate", "100", "--out", str(out), "-q")
+    assert r.code == 0, r.err
+    _, cols = read_log(out)
+    assert len(cols["faults"]) > 100
+    assert not any(int(f) & 0x20 for f in cols["faults"])  # never a host_timeout
+    assert abs(cols["v_cmd_v"][-1] - 1.0) < 0.01

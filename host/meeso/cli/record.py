@@ -50,6 +50,12 @@ def cmd_stream(args: argparse.Namespace) -> int:
         ident = rig.identify()
         params = rig.params()
         rig.adopt(params)
+        host_timeout_ms = next(
+            (float(p.value) for p in params if p.name == "sup.host_timeout_ms"), 0
+        )
+        if host_timeout_ms > 0:
+            # a recording sends nothing for minutes: keep the supervisor fed
+            rig.start_keepalive(min(0.2, host_timeout_ms / 4000.0))
         stream = rig.stream(args.rate, duration_s=args.duration)
         log = CsvLog(
             out, identity=ident, params=params, rate_hz=stream.rate_hz, port=rig.transport.port
