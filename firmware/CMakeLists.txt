@@ -15,7 +15,9 @@ endif()
 # sequences match exactly. Never let the compiler contract a*b+c into an FMA.
 set(MEESO_COMMON_FLAGS -Wall -Wextra -Wshadow -Wdouble-promotion -ffp-contract=off -fno-fast-math)
 if(MEESO_SANITIZE)
-  list(APPEND MEESO_COMMON_FLAGS -fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  # vptr checks need RTTI, which the core and the native board are built without.
+  list(APPEND MEESO_COMMON_FLAGS -fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=all
+       -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
