@@ -188,11 +188,34 @@ void float_op_costs() {
   runner_io::print(l.c_str());
 }
 
+// Configuration adoption happens inside tick() (the mailbox): the setters
+// that run there must be cheap too.
+void adoption_costs() {
+  static meeso::Mlx90393Driver driver;
+  static meeso::OutputStage output;
+  meeso::Config cfg = meeso::config_defaults();
+  new (&driver) meeso::Mlx90393Driver();
+  driver.configure(cfg.sensor, cfg.sup.stale_limit_ms);
+  cfg.sensor.osr = 1;
+  uint32_t t0 = instr::now();
+  driver.configure(cfg.sensor, cfg.sup.stale_limit_ms);
+  const uint32_t drv = instr::to_instructions(instr::now() - t0);
+  new (&output) meeso::OutputStage();
+  cfg.out.cal_volts_a = -3.2f;
+  t0 = instr::now();
+  output.configure(cfg.out);
+  const uint32_t out = instr::to_instructions(instr::now() - t0);
+  runner_io::Line l;
+  l.s("adoption (inside tick) driver.configure(osr change)=").u(drv).s(" output.configure(new cal)=").u(out);
+  runner_io::print(l.c_str());
+}
+
 }  // namespace
 
 void run() {
   if (instr::units_per_kinstr() == 0) return;
   float_op_costs();
+  adoption_costs();
   for (int p = 0; p < kParts; ++p) g_acc[p] = Acc();
   stretch(meeso::Mode::kSquare, 3000);
   stretch(meeso::Mode::kSine, 3000);

@@ -171,7 +171,7 @@ do_bench() {
   "${ARM[@]}" "${ARM_LD[@]}" -Wl,-Map,"$TDIR/size_image.map" "${OBJS[@]}" -o "$TDIR/size_image.elf"
   "${ARM[@]}" -DMEESO_SIZE_BASELINE "${ARM_LD[@]}" "$HERE/size_image.cpp" "${ARM_RT_SRC[@]}" -o "$TDIR/size_baseline.elf"
   run_target || { echo "FAIL: the QEMU run failed (log: $TDIR/runner.log)"; tail -5 "$TDIR/runner.log"; exit 1; }
-  grep -E '^(calibration|bench |part |soft_float)' "$TDIR/runner.log"
+  grep -E '^(calibration|bench |part |soft_float|adoption)' "$TDIR/runner.log"
   local total
   total=$(grep '^bench_total ' "$TDIR/runner.log") || { echo "FAIL: no bench_total line"; exit 1; }
   echo "$total"
