@@ -379,6 +379,7 @@ def run_bench_process(
     *,
     announce: bool = True,
     calibrated: bool = False,
+    json_out: bool = False,
 ) -> int:
     bench = VirtualBench(load_source(source), seed=seed, link_path=link)
     if calibrated and not bench.calibrate_from_source():
@@ -386,8 +387,9 @@ def run_bench_process(
     if control:
         serve_control(bench, Path(control))
     signal.signal(signal.SIGTERM, lambda *_: bench._stop.set())
-    if announce:
-        print(f"port={bench.port}", flush=True)
+    if announce:  # the first stdout line: scripts wait for it (spawn_bench_process)
+        text = json.dumps({"port": bench.port}) if json_out else f"port={bench.port}"
+        print(text, flush=True)
     try:
         bench.run_forever()
     except KeyboardInterrupt:

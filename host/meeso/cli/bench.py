@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import importlib
-import json
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -35,15 +34,18 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_run(args)
     from ..vbench import run_bench_process
 
-    if args.json:
-        print(json.dumps({"note": "the port is announced as port=<path> on stdout"}))
     print(
         "virtual bench: native firmware in real time; Ctrl-C stops it. Connect with "
         "`meeso info --port <path>`.",
         file=sys.stderr,
     )
     return run_bench_process(
-        args.source, args.seed, args.link, args.control, calibrated=args.calibrated
+        args.source,
+        args.seed,
+        args.link,
+        args.control,
+        calibrated=args.calibrated,
+        json_out=args.json,
     )
 
 
