@@ -192,5 +192,9 @@ def dimensionless(p: SimParams = DEFAULT) -> dict[str, float]:
         "Pi": m * k * lb / ei,
         "Lambda": 3 * m * k / (h * p.foot.weight_n),
         "beta_3v_rad": p.body.m0_n_m_per_v * 3.0 * lb / (2 * ei),
-        "gravity_fold_ratio": 2 * p.foot.weight_n * p.foot.radius_m / (4 * ei / lb),
+        # the feet roll outward on their rounded bases: gravity's negative arch stiffness
+        "gravity_fold_ratio": 2
+        * p.foot.weight_n
+        * (p.foot.radius_m - p.foot.base_radius_m)
+        / (4 * ei / lb),
     }
