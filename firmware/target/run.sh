@@ -31,10 +31,10 @@ usage() {
 }
 [ $# -eq 3 ] || usage
 MODE="$1"
+case "$MODE" in test|bench) ;; *) usage ;; esac
 TDIR="$(mkdir -p "$2" && cd "$2" && pwd)"
 NDIR="$(mkdir -p "$3" && cd "$3" && pwd)/target-runner"
 mkdir -p "$NDIR"
-case "$MODE" in test|bench) ;; *) usage ;; esac
 
 for tool in arm-none-eabi-g++ arm-none-eabi-size qemu-system-arm g++; do
   command -v "$tool" >/dev/null || { echo "run.sh: '$tool' not found; run 'make apt' (see the Makefile's APT_PACKAGES)" >&2; exit 2; }
