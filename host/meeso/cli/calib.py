@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ..calibrate import calibrate_output, calibrate_sensor
 from ..errors import UsageError
 from .common import EXIT_OK, Progress, connect, emit
 
@@ -28,6 +27,8 @@ def _measured(text: str) -> tuple[float, float]:
 
 
 def cmd_cal_sensor(args: argparse.Namespace) -> int:
+    from ..calibrate import calibrate_sensor  # numpy only when calibrating: a fast CLI
+
     progress = Progress(args)
     with connect(args) as rig:
         result = calibrate_sensor(
@@ -55,6 +56,8 @@ def cmd_cal_sensor(args: argparse.Namespace) -> int:
 
 
 def cmd_cal_output(args: argparse.Namespace) -> int:
+    from ..calibrate import calibrate_output
+
     if args.measured is None and args.json:
         raise UsageError("--json needs --measured V1,V2 (no interactive prompts)")
     progress = Progress(args)
