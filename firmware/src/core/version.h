@@ -15,9 +15,15 @@ static const char kFirmwareVersion[] = "0.1.0";
 #define MEESO_BUILD_ID "unknown"
 #endif
 
-// Board name in `id` / the banner; the Due sketch defines "due".
+// Board name in `id` / the banner. A -D flag wins; otherwise the Arduino SAM
+// build's own ARDUINO_SAM_DUE (defined for every translation unit, unlike a
+// #define in the sketch) selects "due". Checking the macro needs no Arduino header.
 #ifndef MEESO_BOARD_NAME
+#if defined(ARDUINO_SAM_DUE)
+#define MEESO_BOARD_NAME "due"
+#else
 #define MEESO_BOARD_NAME "native"
+#endif
 #endif
 
 #endif  // MEESO_CORE_VERSION_H
