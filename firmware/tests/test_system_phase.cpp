@@ -287,3 +287,27 @@ TEST(SystemPhase, DelayTransitionsFollowTheTrueFieldWithinThePipelineDelay) {
 }
 
 }  // namespace
+
+namespace {
+
+// phase.latency_ms predicts theta further ahead, so every edge comes that
+// much earlier: at 1 Hz, 10 ms = 3.6 deg before the commanded angle.
+TEST(SystemPhase, LatencyCompensationMovesEdgesEarlier) {
+  Rig r(1.0, 2.0, 23);
+  r.calibrate();
+  ASSERT_EQ("ok set phase.latency_ms=10", r.h.request("set phase.latency_ms 10"));
+  ASSERT_TRUE(r.h.request("square").find("ok square") == 0);
+  ASSERT_GE(r.ticks_to_lock(3000), 0);
+  r.h.step(500);
+  const double phi = 270.0 * kDeg;
+  const Rig::Edges e = r.edges(6000, -phi, M_PI - phi, 1.5);
+  double mean = 0.0;
+  for (double x : e.rising) mean += x;
+  for (double x : e.falling) mean += x;
+  mean = mean / static_cast<double>(e.count()) / kDeg;
+  EXPECT_GE(e.count(), 10u);
+  EXPECT_NEAR(-3.6, mean, 1.0);
+  printf("[figures] latency 10 ms @1 Hz: mean edge offset %.2f deg (expected -3.6)\n", mean);
+}
+
+}  // namespace
