@@ -139,6 +139,10 @@ do_test() {
     local log label
     for label in native qemu; do
       if [ $label = native ]; then log="$NDIR/runner.log"; else log="$TDIR/runner.log"; fi
+      if grep -q "^scenario $name ticks=.*TOO_FEW_CODES" "$log"; then
+        verdict=FAIL
+        detail="$detail the output is stuck ($label): $(sed -n "s/^scenario $name ticks=.*\(distinct_codes=.*TOO_FEW_CODES([^)]*)\).*/\1/p" "$log")"
+      fi
       if grep -q "^scenario $name ticks=.*SAFETY_VIOLATIONS" "$log"; then
         verdict=FAIL
         detail="$detail safety invariant violated ($label): $(sed -n "s/^scenario $name ticks=.*\(SAFETY.*\)/\1/p" "$log")"
@@ -146,7 +150,7 @@ do_test() {
     done
     local fnv codes
     fnv=$(sed -n "s/^scenario $name .*dac_fnv=\([0-9a-f]*\).*/\1/p" "$NDIR/runner.log")
-    codes=$(cut -d' ' -f1 "$NDIR/out/$name.dac" | sort -u | wc -l)
+    codes=$(sed -n "s/^scenario $name .*distinct_codes=\([0-9]*\).*/\1/p" "$NDIR/runner.log")
     if [ $verdict = PASS ]; then
       passed=$((passed + 1))
       echo "PASS $name: $ticks ticks, DAC sequence equal (fnv $fnv, $codes distinct codes), $bytes host bytes equal, safety invariants held"

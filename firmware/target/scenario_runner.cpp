@@ -112,6 +112,10 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   bool sensor_gone = false;
   uint32_t gone_deadline = 0;
 
+  static uint8_t seen_codes[4096 / 8];
+  for (uint32_t i = 0; i < sizeof(seen_codes); ++i) seen_codes[i] = 0;
+  uint32_t distinct = 0;
+
   Stats tick_stats;
   Stats service_cmd;
   Stats service_idle;
@@ -153,6 +157,10 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
     const uint8_t rec[3] = {static_cast<uint8_t>(code & 0xFFu), static_cast<uint8_t>(code >> 8),
                             static_cast<uint8_t>(amp ? 1u : 0u)};
     dac_hash.add(rec, 3);
+    if (code < 4096u && (seen_codes[code >> 3] & (1u << (code & 7u))) == 0) {
+      seen_codes[code >> 3] = static_cast<uint8_t>(seen_codes[code >> 3] | (1u << (code & 7u)));
+      ++distinct;
+    }
     const float v_edge = fw->v_out_for(code);
     const bool over = !(v_edge >= -meeso::kHardLimitV && v_edge <= meeso::kHardLimitV);
     const bool live = sensor_gone && t >= gone_deadline && (amp || !(v_edge > -0.005f && v_edge < 0.005f));
@@ -211,6 +219,9 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   out.s(" samples=").u(fw->samples()).s(" lock=").u(static_cast<uint32_t>(fw->lock()));
   out.s(" latched=").hex8(fw->faults_latched());
   if (tx_overflow) out.s(" TX_LOG_TRUNCATED");
+  out.s(" distinct_codes=").u(distinct);
+  const bool too_few = distinct < sc.min_distinct_codes;
+  if (too_few) out.s(" TOO_FEW_CODES(expected>=").u(sc.min_distinct_codes).s(")");
   if (violations != 0) out.s(" SAFETY_VIOLATIONS=").u(violations).s(" first_at_tick=").u(first_violation_tick);
   runner_io::print(out.c_str());
   if (counting) {
@@ -226,7 +237,7 @@ bool run_one(const scenario::Scenario& sc, bool counting) {
   }
   fw->~Firmware();
   board->~ScenarioBoard();
-  return !tx_overflow && violations == 0;
+  return !tx_overflow && violations == 0 && !too_few;
 }
 
 }  // namespace
@@ -244,7 +255,7 @@ int main() {
   for (uint32_t i = 0; i < scenario::count(); ++i) {
     if (!run_one(scenario::get(i), counting)) {
       Line e;
-      e.s("scenario ").s(scenario::get(i).name).s(" ERROR: safety invariant violated, or an output file / the TX log failed");
+      e.s("scenario ").s(scenario::get(i).name).s(" ERROR: safety invariant violated, too few distinct DAC codes, or an output file / the TX log failed");
       runner_io::print(e.c_str());
       ++failed;
     }

@@ -122,16 +122,20 @@ const Event kProtocolMix[] = {
 
 #define MEESO_N(a) static_cast<uint32_t>(sizeof(a) / sizeof(a[0]))
 
+// Minimum distinct codes: SQUARE/DELAY/protocol_mix's SQUARE give 0 V and the
+// amplitude's code (2); DC steps 2.5, -1.25, the 1 V limit, 3 V and 0 V (5);
+// a SINE at 2-3 V amplitude sweeps well over 1000 of the 4096 codes.
+
 const Scenario kScenarios[] = {
-    {"square_1hz", 6000, 11, 1.0f, 8.0f, kSquare1Hz, MEESO_N(kSquare1Hz)},
-    {"sine_2hz_latency", 5000, 12, 2.0f, 8.0f, kSine2Hz, MEESO_N(kSine2Hz)},
-    {"delay_1hz", 6000, 13, 1.0f, 8.0f, kDelay1Hz, MEESO_N(kDelay1Hz)},
-    {"dc_steps", 4000, 14, 0.5f, 8.0f, kDcSteps, MEESO_N(kDcSteps)},
-    {"freq_steps", 12000, 15, 1.0f, 8.0f, kFreqSteps, MEESO_N(kFreqSteps)},
-    {"reverse_4hz", 5000, 16, -4.0f, 8.0f, kReverse4Hz, MEESO_N(kReverse4Hz)},
-    {"unplug", 6000, 17, 1.0f, 8.0f, kUnplug, MEESO_N(kUnplug)},
-    {"bus_faults", 7500, 18, 1.5f, 8.0f, kBusFaults, MEESO_N(kBusFaults)},
-    {"protocol_mix", 3000, 19, 2.0f, 8.0f, kProtocolMix, MEESO_N(kProtocolMix)},
+    {"square_1hz", 6000, 11, 1.0f, 8.0f, kSquare1Hz, MEESO_N(kSquare1Hz), 2},
+    {"sine_2hz_latency", 5000, 12, 2.0f, 8.0f, kSine2Hz, MEESO_N(kSine2Hz), 1000},
+    {"delay_1hz", 6000, 13, 1.0f, 8.0f, kDelay1Hz, MEESO_N(kDelay1Hz), 2},
+    {"dc_steps", 4000, 14, 0.5f, 8.0f, kDcSteps, MEESO_N(kDcSteps), 5},
+    {"freq_steps", 12000, 15, 1.0f, 8.0f, kFreqSteps, MEESO_N(kFreqSteps), 2},
+    {"reverse_4hz", 5000, 16, -4.0f, 8.0f, kReverse4Hz, MEESO_N(kReverse4Hz), 1000},
+    {"unplug", 6000, 17, 1.0f, 8.0f, kUnplug, MEESO_N(kUnplug), 2},
+    {"bus_faults", 7500, 18, 1.5f, 8.0f, kBusFaults, MEESO_N(kBusFaults), 1000},
+    {"protocol_mix", 3000, 19, 2.0f, 8.0f, kProtocolMix, MEESO_N(kProtocolMix), 2},
 };
 
 }  // namespace

@@ -33,6 +33,10 @@ struct Scenario {
   float noise_ut;      // Gaussian field noise per axis, RMS
   const Event* events;  // sorted by tick
   uint32_t n_events;
+  // At least this many distinct DAC codes must appear (what the commanded
+  // laws must produce): guards the comparison against passing on an output
+  // that is trivially equal because it is stuck (e.g. 0 V throughout).
+  uint32_t min_distinct_codes;
 };
 
 uint32_t count();
