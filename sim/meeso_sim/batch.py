@@ -90,7 +90,7 @@ def run_batch(
 
     tick = params.tick_s
     stride = max(round(params.dt_gait_s / tick), 1)
-    t_ticks = np.arange(round(duration_s / tick)) * tick
+    t_ticks = np.arange(round(duration_s / tick), dtype=np.float64) * tick
     t_gait = t_ticks[::stride]
     chain = ActuatorChain(params.stage, params.ipmc, params.body, tick)
 

@@ -69,7 +69,7 @@ class ControlTrace:
     t_s: Array
     v_cmd_v: Array
     v_act_v: Array
-    dac_code: Array | None
+    dac_code: npt.NDArray[np.uint16] | None
 
 
 def ideal_volts(
@@ -171,6 +171,15 @@ class ProtocolSession:
         raise RuntimeError(f"firmware stayed busy for {line!r} after {retries} retries")
 
 
+def _held(field: npt.NDArray[np.float32]) -> Callable[[int], Array]:
+    """Field of tick i, holding the last row if the protocol exchange runs past the end."""
+
+    def at(i: int) -> Array:
+        return np.asarray(field[min(i, len(field) - 1)], dtype=np.float64)
+
+    return at
+
+
 def _native_firmware_class() -> type:
     try:
         from meeso.native import NativeFirmware
@@ -201,7 +210,7 @@ def run_firmware(
     )
     dt = params.tick_s
     n_pre = round(PRE_ROLL_S / dt)
-    pre_t = (np.arange(n_pre) - n_pre) * dt
+    pre_t = (np.arange(n_pre, dtype=np.float64) - n_pre) * dt
     pre_field = field_fn(pre_t).astype(np.float32)
     main_field = field_fn(t_s).astype(np.float32)
     n = len(seeds)
@@ -214,13 +223,13 @@ def run_firmware(
                 fw.set_noise_ut(sensor_noise_ut)
             pre = pre_field[j]
             main = main_field[j]
-            sess = ProtocolSession(fw, lambda i, pre=pre: pre[min(i, n_pre - 1)])
+            sess = ProtocolSession(fw, _held(pre))
             for name, value in cal.as_params().items():
                 sess.send(f"set {name} {value:.9g}")
             if sess.tick < n_pre:
                 fw.run(pre[sess.tick :])
             # t = 0: the host applies the run's configuration; time keeps running meanwhile
-            sess2 = ProtocolSession(fw, lambda i, main=main: main[i])
+            sess2 = ProtocolSession(fw, _held(main))
             sess2.send(spec.command())
             k = sess2.tick
             codes[j, :k] = sess2.codes

@@ -114,7 +114,7 @@ def run_scenario(
     seed = int(sc["seed"])
     rng = np.random.default_rng(seed)
     trials = draw_trials(1, rng, p.actuator, p.noise, robot_axis_z_m=p.foot.radius_m)
-    t_ticks = np.arange(round(float(sc["duration_s"]) / p.tick_s)) * p.tick_s
+    t_ticks = np.arange(round(float(sc["duration_s"]) / p.tick_s), dtype=np.float64) * p.tick_s
     trace = control_trace(
         law_of(sc), str(sc["controller"]), t_ticks, sched, trials.phase_rad, p, [seed]
     )
