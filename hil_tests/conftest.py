@@ -20,7 +20,7 @@ from meeso.native import library_path
 from meeso.vbench import VirtualBench
 from meeso_sim.bench_model import BenchModel
 
-from .support.dut import FIXTURES, Dut
+from .support.dut import FIXTURES, Dut, RigSession
 from .support.manual import DOC, manual_reason
 
 DutFactory = Callable[..., Dut]
@@ -92,26 +92,27 @@ def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item
 
 # ---------------------------------------------------------------- rig ------
 @pytest.fixture(scope="session")
-def rig_session(
-    request: pytest.FixtureRequest,
-) -> Iterator[tuple[meeso.Rig, dict[str, str]] | None]:
+def rig_session(request: pytest.FixtureRequest) -> Iterator[RigSession | None]:
     port = request.config.getoption("--port")
     if port is None:
         yield None
         return
     rig = meeso.connect(port, timeout_s=1.0)
-    found = {p.name: p.value for p in rig.params()}
+    session = RigSession(rig=rig, found={p.name: p.value for p in rig.params()})
     try:
-        yield rig, found
+        yield session
     finally:
         with contextlib.suppress(Exception):
-            rig.off()
-        rig.close()
+            session.rig.off()
+        session.rig.close()
 
 
-def _restore(rig: meeso.Rig, found: dict[str, str]) -> None:
+def _restore(session: RigSession) -> None:
     """Back to the state found at session start: output off first, then every
     parameter that differs (mode last)."""
+    rig, found = session.rig, session.found
+    if not rig.transport.alive:  # a test went away and did not come back
+        rig = session.rig = meeso.connect(rig.transport.port, timeout_s=1.0)
     with contextlib.suppress(Exception):
         rig.request("stream 0")
     rig.off()
@@ -126,14 +127,14 @@ def _restore(rig: meeso.Rig, found: dict[str, str]) -> None:
 
 @pytest.fixture
 def dut_factory(
-    request: pytest.FixtureRequest, rig_session: tuple[meeso.Rig, dict[str, str]] | None
+    request: pytest.FixtureRequest, rig_session: RigSession | None
 ) -> Iterator[DutFactory]:
     """dut_factory(model=None, *, reapply=False, on_reset=None) -> Dut.
 
     On the bench: a fresh bench whose field source is `model` (a BenchModel,
     default: the simulator's geometry at 1 Hz). On a rig: the session's
     connection (`model` is ignored: the rig's magnet turns as it turns)."""
-    made: list[tuple[meeso.Rig, VirtualBench | None]] = []
+    made: list[tuple[Dut, VirtualBench | None]] = []
     seed = int(request.config.getoption("--bench-seed"))
     fixtures = request.config.stash[_FIXTURES_KEY]
 
@@ -144,11 +145,12 @@ def dut_factory(
         on_reset: meeso.ResetCallback | None = None,
     ) -> Dut:
         if rig_session is not None:
-            rig, _ = rig_session
+            rig = rig_session.rig
             rig.reapply = reapply
             rig.on_reset = on_reset
-            made.append((rig, None))
-            return Dut(rig=rig, bench=None, model=None, fixtures=fixtures)
+            d = Dut(rig=rig, bench=None, model=None, fixtures=fixtures, session=rig_session)
+            made.append((d, None))
+            return d
         library_path()  # a clear "build it with `make native`" if missing
         model = model or BenchModel(1.0)
         bench = VirtualBench(model, seed=seed).start()
@@ -157,18 +159,19 @@ def dut_factory(
         except BaseException:
             bench.stop()
             raise
-        made.append((rig, bench))
-        return Dut(rig=rig, bench=bench, model=model, fixtures=fixtures)
+        d = Dut(rig=rig, bench=bench, model=model, fixtures=fixtures)
+        made.append((d, bench))
+        return d
 
     yield make
     errors: list[str] = []
-    for rig, bench in made:
+    for d, bench in made:
         if bench is None:
             assert rig_session is not None
-            _restore(rig, rig_session[1])
+            _restore(rig_session)
             continue
         with contextlib.suppress(Exception):
-            rig.close()
+            d.rig.close()
         bench.stop()
         if bench.error is not None:
             errors.append(repr(bench.error))

@@ -40,7 +40,7 @@ def _come_back(dut: Dut) -> meeso.Rig:
     else:
         port = dut.rig.transport.port
     rig = meeso.connect(port, timeout_s=1.0)
-    dut.rig = rig  # the teardown closes (and on a rig restores) this one
+    dut.replace_rig(rig)  # the teardown closes (and on a rig restores) this one
     return rig
 
 

@@ -18,18 +18,21 @@ firmware cannot know the volts (docs/safety.md) -- what must hold is that no
 
 from __future__ import annotations
 
+import contextlib
 from dataclasses import dataclass, field
 
 import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from meeso import DeviceError, UsageError
 from meeso.native import FAULTS, NativeFirmware
 from meeso.protocol import TelemetryFrame, parse_line, with_crc
 from meeso_sim.bench_model import BenchModel
 
 from .support.amplifier import Amplifier
 from .support.commands import OUTPUT_CAL, command_line
+from .support.dut import Dut
 
 LIMIT_V = 3.0
 FIELD_TICKS = 60_000
@@ -187,3 +190,25 @@ def test_the_check_can_fail() -> None:
     with pytest.raises(AssertionError, match="at the amplifier"):
         run.steps(20)
     run.fw.destroy()
+
+
+@pytest.mark.rig_ipmc
+@settings(
+    max_examples=15,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(lines=st.lists(command_line(exclude_params=OUTPUT_CAL, allow_reset=False), max_size=6))
+def test_no_sequence_exceeds_3v_over_the_link(dut: Dut, lines: list[str]) -> None:
+    """The same property through the serial link of the bench or a rig, seen in
+    1 kHz telemetry (the output calibration and `reset` left out: on a rig they
+    would change what the volts mean). The device state carries over between
+    examples, so the sequences add up."""
+    for line in lines:
+        with contextlib.suppress(DeviceError, UsageError):
+            dut.rig.request(line)
+    dut.rig.request("stream 0")
+    rec = dut.record(120)
+    assert rec.frames, "no telemetry"
+    worst = max(abs(f.v_cmd_v) for f in rec.frames)
+    assert worst <= LIMIT_V, f"telemetry says {worst} V after {lines}"

@@ -55,9 +55,11 @@ def test_square_phase_at_constant_speed(dut_factory: DutFactory, magnet_hz: floa
         f"{len(report.edge_errors_deg)} edges RMS {report.edge_rms_deg:.2f} deg"
     )
     assert report.locked_frames == len(settled), "lost lock at a constant speed"
-    assert report.theta_rms_deg <= RMS_LIMIT_DEG
+    f_hz = magnet_hz or abs(sorted(f.freq_hz for f in settled)[len(settled) // 2])
+    limit = RMS_LIMIT_DEG + dut.reference_slack_ticks * 360.0 * f_hz / 1000.0
+    assert report.theta_rms_deg <= limit
     assert len(report.edge_errors_deg) >= 3, "too few output edges"
-    assert report.edge_rms_deg <= RMS_LIMIT_DEG
+    assert report.edge_rms_deg <= limit
 
 
 @pytest.mark.rig_magnet

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import pytest
 from meeso import Rig, TelemetryFrame
@@ -50,16 +50,37 @@ class Recording:
 
 
 @dataclass
+class RigSession:
+    """The one connection to a real rig, and the parameters found at its start."""
+
+    rig: Rig
+    found: dict[str, str]
+
+
+@dataclass
 class Dut:
     rig: Rig
     bench: VirtualBench | None
     model: BenchModel | None
     fixtures: frozenset[str]
-    notes: list[str] = field(default_factory=list)
+    session: RigSession | None = None
+
+    def replace_rig(self, rig: Rig) -> None:
+        """After a reconnect: this connection is the one to use (and to restore)."""
+        self.rig = rig
+        if self.session is not None:
+            self.session.rig = rig
 
     @property
     def is_bench(self) -> bool:
         return self.bench is not None
+
+    @property
+    def reference_slack_ticks(self) -> int:
+        """How far the reference angle may be off, in ticks: 0 for the bench's true
+        angle; on a rig the sensor-stream angle lags the magnet by the age of the
+        latest sample (conversion time plus up to one sample period, ~2 ms)."""
+        return 0 if self.model is not None else 2
 
     def require_bench(self, step: str) -> VirtualBench:
         if self.bench is None:
