@@ -1,0 +1,46 @@
+"""Table 1 (firmware in the loop) and sweep bookkeeping on short runs."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+from meeso_sim.experiments import scenarios_for, sweep, table1
+
+
+def test_table1_runs_the_three_methods_with_the_firmware(
+    tmp_path: Path, native_firmware_available: bool
+) -> None:
+    tab = table1(3, tmp_path, progress=False, duration_s=16.0)
+    text = tab.format()
+    assert "20 mm" in text and "60 mm" in text and "paper (experiment)" in text
+    assert "not reached" in text  # 16 s is too short for 60 mm: said, not hidden
+    st = {m: tab.row(m, "20") for m in ("No Act.", "DC Act.", "SQW Act.")}
+    assert all(s["n"] == 3 for s in st.values()), st
+    # +3 V DC is the fastest method, the IPMC off the slowest (the paper's ordering)
+    assert st["DC Act."]["mean"] < st["SQW Act."]["mean"] < st["No Act."]["mean"]
+    p = tab.p_value("20")
+    assert p is not None and 0.0 <= p < 0.05
+    saved = json.loads((tmp_path / "table1.json").read_text())
+    assert saved["trials"] == 3 and saved["controller"] == "firmware"
+    assert (tmp_path / "table1.txt").read_text().startswith("Table 1")
+
+
+def test_periodic_sweeps_carry_the_zero_volt_reference(tmp_path: Path) -> None:
+    specs = scenarios_for("square", None, [0, 270])
+    assert [(s.scheme, s.value_v, s.phase_deg) for s in specs] == [
+        ("dc", 0.0, None),
+        ("square", 3.0, 0.0),
+        ("square", 3.0, 270.0),
+    ]
+    res = sweep("square", None, [270], 2, "ideal", tmp_path, progress=False, duration_s=8.0)
+    assert [r["scheme"] for r in res["scenarios"]] == ["dc", "square"]
+    assert (tmp_path / "fig4_square.png").exists()
+
+
+def test_unknown_scheme_and_controller_are_refused() -> None:
+    with pytest.raises(ValueError, match="scheme"):
+        scenarios_for("triangle", None, None)
+    with pytest.raises(ValueError, match="controller"):
+        sweep("dc", [0.0], None, 1, "pid", Path("/nonexistent"), progress=False, duration_s=1.0)
