@@ -2,7 +2,8 @@
 
 namespace meeso {
 
-VirtualDue::VirtualDue(uint64_t seed) : board_(seed), fw_(board_), dac_code_(0), resets_(0) {
+VirtualDue::VirtualDue(uint64_t seed)
+    : board_(seed), fw_(board_), dac_code_(0), resets_(0), reset_pending_(false), reset_wait_ticks_(0) {
   // The DAC holds the boot (0 V) code before the first edge, as the Due's
   // setup() writes it before starting the tick.
   dac_code_ = fw_.next_dac_code();
@@ -10,10 +11,15 @@ VirtualDue::VirtualDue(uint64_t seed) : board_(seed), fw_(board_), dac_code_(0),
 
 void VirtualDue::after_service_() {
   board_.move_bytes();
-  if (board_.take_reset_request()) reset();
+  if (board_.take_reset_request()) {
+    reset_pending_ = true;
+    reset_wait_ticks_ = 0;
+  }
+  if (reset_pending_ && (board_.device_pending() == 0 || reset_wait_ticks_ >= kResetFlushTicks)) reset();
 }
 
 void VirtualDue::step() {
+  if (reset_pending_) ++reset_wait_ticks_;
   board_.clock().advance_us(Firmware::kTickUs);
   board_.begin_tick();
   dac_code_ = fw_.next_dac_code();  // the edge
@@ -33,6 +39,7 @@ void VirtualDue::service() {
 
 void VirtualDue::reset() {
   ++resets_;
+  reset_pending_ = false;
   board_.new_boot();
   fw_.begin();
   dac_code_ = fw_.next_dac_code();

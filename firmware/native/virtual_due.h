@@ -16,6 +16,8 @@ namespace meeso {
 
 class VirtualDue {
  public:
+  static const uint32_t kResetFlushTicks = 100;
+
   explicit VirtualDue(uint64_t seed = 1);
 
   void step();            // one tick
@@ -46,6 +48,10 @@ class VirtualDue {
   Firmware fw_;
   uint16_t dac_code_;
   uint32_t resets_;
+  // `reset` waits until its reply has left the device FIFO (as the Due board
+  // layer flushes before resetting), but not forever if the host stopped reading.
+  bool reset_pending_;
+  uint32_t reset_wait_ticks_;
 };
 
 }  // namespace meeso

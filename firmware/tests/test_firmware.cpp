@@ -341,6 +341,17 @@ TEST(Firmware, ResetRebootsWithANewBootIdAndDefaults) {
   EXPECT_EQ(1u, h.due.resets());
 }
 
+TEST(Firmware, ResetReplyIsNotLostOnASlowLink) {
+  Harness h;
+  h.due.board().set_link(3, true);  // 3 bytes per tick: the reply takes several ticks to leave
+  h.step(200);
+  EXPECT_EQ("ok reset", h.request("reset", 100));
+  h.step(100);
+  ASSERT_EQ(1u, h.due.resets());
+  ASSERT_GE(h.events.size(), 2u);
+  EXPECT_EQ(0u, h.events.back().find("! boot "));
+}
+
 TEST(Firmware, ModeChangeRestartsTheDelayLine) {
   Harness h;
   meeso_test::DipoleSource src;
