@@ -70,6 +70,10 @@ class BenchModel:
         """The cal.* values that make the firmware read this magnet's angle."""
         return default_calibration(self.geometry)
 
+    def calibration_params(self) -> dict[str, float]:
+        """The same as {"cal.offset_x_ut": ...}, the form meeso.vbench applies."""
+        return self.calibration().as_params()
+
 
 _DEFAULT: BenchModel | None = None
 
