@@ -39,6 +39,7 @@ void Firmware::begin() {
   output_ = OutputStage();
   supervisor_ = Supervisor();
   cfg_ = config_defaults();
+  latency_us_ = latency_us_for_(cfg_);
   accepted_ = cfg_;
   mailbox_ = cfg_;
   mailbox_full_ = false;
@@ -80,6 +81,12 @@ void Firmware::begin() {
 
 // ---------------------------------------------------------------- tick ------
 
+// Once per adopted change rather than per tick: a float multiply and a
+// conversion are ~150 instructions in soft float.
+uint32_t Firmware::latency_us_for_(const Config& c) {
+  return static_cast<uint32_t>(c.law.latency_ms * 1000.0f + 0.5f);
+}
+
 void Firmware::adopt_(const Config& next, bool clear_latched) {
   if (next.mode != cfg_.mode) laws_.reset();  // a new law starts with an empty delay line
   if (sensor_config_changed(next, cfg_)) {
@@ -92,6 +99,7 @@ void Firmware::adopt_(const Config& next, bool clear_latched) {
   if (out_changed(next.out, cfg_.out)) output_.configure(next.out);
   if (next.tele.decimation != cfg_.tele.decimation) tele_countdown_ = 0;
   cfg_ = next;
+  latency_us_ = latency_us_for_(cfg_);
   if (clear_latched) supervisor_.clear_latched();
 }
 
@@ -116,9 +124,8 @@ void Firmware::tick() {
 
   // The code computed now is written at the next edge, one tick from now;
   // phase.latency_ms predicts further ahead for the sensor->IPMC delay.
-  const uint32_t latency_us = static_cast<uint32_t>(cfg_.law.latency_ms * 1000.0f + 0.5f);
   const uint64_t edge_us = now_us + kTickUs;
-  theta_edge_rad_ = tracker_.predict_rad(edge_us + latency_us);
+  theta_edge_rad_ = tracker_.predict_rad(edge_us + latency_us_);
 
   const uint32_t seen = host_seen_;
   if (seen != host_seen_ack_) {

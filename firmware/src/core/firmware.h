@@ -87,6 +87,7 @@ class Firmware : private CommandTarget {
   void reset_after_reply() { reset_after_tx_ = true; }
 
   void adopt_(const Config& next, bool clear_latched);
+  static uint32_t latency_us_for_(const Config& c);
   bool flush_tx_();          // true when nothing is left to send
   bool queue_line_();        // hands line_ to the link or keeps it pending
   void queue_event_();       // boot banner / fault events into line_
@@ -111,6 +112,7 @@ class Firmware : private CommandTarget {
   volatile uint32_t host_seen_;   // service -> tick: a valid line arrived
   uint32_t host_seen_ack_;
   uint64_t last_host_us_;
+  uint32_t latency_us_;  // phase.latency_ms in us, from the adopted config
 
   FieldSample last_;
   bool have_sample_;
