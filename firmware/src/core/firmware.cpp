@@ -44,6 +44,7 @@ void Firmware::begin() {
   mailbox_ = cfg_;
   mailbox_full_ = false;
   mailbox_clear_ = false;
+  mailbox_out_ = false;
   forced_off_ = 0;
   forced_off_seen_ = 0;
   host_seen_ = 0;
@@ -53,6 +54,7 @@ void Firmware::begin() {
   tracker_.reset();
   laws_.reset();
   output_.configure(cfg_.out);
+  staged_output_ = output_;
   supervisor_.reset();
   telemetry_.reset();
   reader_.reset();
@@ -96,7 +98,9 @@ void Firmware::adopt_(const Config& next, bool clear_latched) {
   } else if (cal_changed(next.cal, cfg_.cal)) {
     tracker_.reset();  // a new calibration moves theta: re-acquire rather than slew
   }
-  if (out_changed(next.out, cfg_.out)) output_.configure(next.out);
+  // The new output stage was built by service() (OutputStage::configure costs
+  // ~3200 instructions on the M3); the tick only copies it.
+  if (mailbox_out_) output_ = staged_output_;
   if (next.tele.decimation != cfg_.tele.decimation) tele_countdown_ = 0;
   cfg_ = next;
   latency_us_ = latency_us_for_(cfg_);
@@ -197,6 +201,9 @@ bool Firmware::rx_push(uint8_t byte) {
 const Config& Firmware::accepted_config() const { return accepted_; }
 
 void Firmware::post_change(const Config& cfg, bool clear_latched) {
+  // Only written while the mailbox is empty, so the tick never reads it half-built.
+  mailbox_out_ = out_changed(cfg.out, accepted_.out);
+  if (mailbox_out_) staged_output_.configure(cfg.out);
   accepted_ = cfg;
   mailbox_ = cfg;
   mailbox_clear_ = clear_latched;

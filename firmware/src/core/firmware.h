@@ -107,6 +107,8 @@ class Firmware : private CommandTarget {
   Config mailbox_;
   volatile bool mailbox_full_;
   volatile bool mailbox_clear_;
+  bool mailbox_out_;            // the change carries a new output calibration...
+  OutputStage staged_output_;   // ...already configured here by service()
   volatile uint32_t forced_off_;  // tick -> service: host timeout switched the mode OFF
   uint32_t forced_off_seen_;
   volatile uint32_t host_seen_;   // service -> tick: a valid line arrived
