@@ -110,3 +110,11 @@ def test_component_loads_match_the_vector_magnetics() -> None:
     np.testing.assert_allclose(fx, f[:, 0], rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(fz, f[:, 2], rtol=1e-9, atol=1e-15)
     np.testing.assert_allclose(ty, t[:, 1], rtol=1e-9, atol=1e-15)
+
+
+def test_per_step_jitter_is_drawn_and_still_walks() -> None:
+    jittery = dc.replace(DEFAULT, noise=dc.replace(DEFAULT.noise, per_step_jitter=True))
+    calm = _travel_mm(DEFAULT, LawSpec("off"))
+    shaky = _travel_mm(jittery, LawSpec("off"))
+    assert np.all(shaky > 4.0), shaky
+    assert not np.allclose(calm, shaky)  # the jitter reached the physics
