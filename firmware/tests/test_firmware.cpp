@@ -236,6 +236,42 @@ TEST(Firmware, TelemetrySequenceCountsDropsWhenTheLinkIsFull) {
   EXPECT_TRUE(starts(h.request("ping"), "ok ping"));
 }
 
+TEST(Firmware, TelemetryFramesCarryTheTicksState) {
+  Harness h;
+  h.step(50);
+  ASSERT_EQ("ok dc voltage_v=1.5", h.request("dc 1.5"));
+  ASSERT_EQ("ok stream rate_hz=1000", h.request("stream 1000"));
+  h.frames.clear();
+  std::vector<uint16_t> dac;  // DAC code after each tick
+  std::vector<uint32_t> tick;
+  for (int i = 0; i < 200; ++i) {
+    h.step();
+    dac.push_back(h.due.dac_code());
+    tick.push_back(h.due.fw().ticks());
+  }
+  ASSERT_GE(h.frames.size(), 190u);
+  size_t matched = 0;
+  for (const auto& f : h.frames) {
+    EXPECT_NEAR(1.5, f.v, kLsbV);
+    EXPECT_EQ(0u, f.faults);
+    // The frame's dac_code is the code for the next edge: the DAC shows it one tick later.
+    for (size_t i = 0; i + 1 < tick.size(); ++i) {
+      if (tick[i] == f.tick + 1) {
+        EXPECT_EQ(dac[i + 1], f.code) << "frame tick " << f.tick;
+        ++matched;
+      }
+    }
+  }
+  EXPECT_GT(matched, 150u);
+  // 50 Hz: every 20th tick.
+  ASSERT_EQ("ok stream rate_hz=50", h.request("stream 50"));
+  h.step(5);
+  h.frames.clear();
+  h.step(1000);
+  EXPECT_NEAR(50.0, static_cast<double>(h.frames.size()), 1.0);
+  for (size_t i = 1; i < h.frames.size(); ++i) EXPECT_EQ(20u, h.frames[i].tick - h.frames[i - 1].tick);
+}
+
 TEST(Firmware, TelemetryRateIsCappedOnASlowLink) {
   Harness h;
   h.due.board().set_link(12, true);  // ~115200 baud: 12 bytes per ms
