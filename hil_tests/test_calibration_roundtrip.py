@@ -43,14 +43,10 @@ def test_calibrate_sensor_recovers_the_geometry(dut: Dut) -> None:
         amplitude = float(np.ptp(b[:, 0]) / 2)
         assert abs(cal["offset_x_ut"] - truth.offset_x_ut) < 0.01 * amplitude
         assert abs(cal["offset_y_ut"] - truth.offset_y_ut) < 0.01 * amplitude
-
-        class _F:  # field points on the true ellipse, as frames
-            def __init__(self, bx: float, by: float) -> None:
-                self.bx_ut, self.by_ut = bx, by
-
-        pts = [_F(float(x), float(y)) for x, y in b[:, :2]]
-        fitted = field_angles_rad(pts, cal)  # type: ignore[arg-type]
-        geometric = field_angles_rad(pts, truth.__dict__)  # type: ignore[arg-type]
+        # the two calibrations applied to field points on the true ellipse
+        fitted = field_angles_rad(b[:, 0], b[:, 1], cal)
+        truth_cal = {n: float(getattr(truth, n)) for n in CAL_NAMES}
+        geometric = field_angles_rad(b[:, 0], b[:, 1], truth_cal)
         diff = np.degrees(np.angle(np.exp(1j * (fitted - geometric))))
         spread = float(np.ptp(np.unwrap(np.radians(diff))) * 180 / math.pi)
         print(f"\nfit vs geometry: whitened angle differs by a constant +-{spread / 2:.3f} deg")

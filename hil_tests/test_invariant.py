@@ -149,8 +149,9 @@ def _play(run: Run, seq: list[Action]) -> None:
             if kind == "line":
                 run.send(str(arg))
             elif kind == "fault":
-                name, active = arg  # type: ignore[misc]
-                run.fw.inject_fault(name, active)
+                assert isinstance(arg, tuple)
+                fault_name, active = arg
+                run.fw.inject_fault(str(fault_name), bool(active))
             else:
                 run.fw.reset()
             run.steps(pause)

@@ -14,6 +14,7 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
+import numpy.typing as npt
 from meeso import Rig, TelemetryFrame
 
 from .dut import Dut, rms, wrap_pi
@@ -27,9 +28,12 @@ def device_calibration(rig: Rig) -> dict[str, float]:
     return {name: float(rig.get(f"cal.{name}")) for name in CAL_NAMES}
 
 
-def field_angles_rad(frames: Sequence[TelemetryFrame], cal: dict[str, float]) -> np.ndarray:
-    dx = np.array([f.bx_ut for f in frames]) - cal["offset_x_ut"]
-    dy = np.array([f.by_ut for f in frames]) - cal["offset_y_ut"]
+def field_angles_rad(
+    bx_ut: npt.ArrayLike, by_ut: npt.ArrayLike, cal: dict[str, float]
+) -> npt.NDArray[np.float64]:
+    """theta = zero + atan2(W (B - offset)), the firmware's formula, on the host."""
+    dx = np.asarray(bx_ut, dtype=np.float64) - cal["offset_x_ut"]
+    dy = np.asarray(by_ut, dtype=np.float64) - cal["offset_y_ut"]
     vx = cal["w_xx"] * dx + cal["w_xy"] * dy
     vy = cal["w_yx"] * dx + cal["w_yy"] * dy
     return np.asarray(cal["zero_rad"] + np.arctan2(vy, vx))
@@ -42,7 +46,9 @@ def reference(dut: Dut, frames: Sequence[TelemetryFrame]) -> AngleAt:
         return lambda tick: dut.true_angle_rad(dut.edge_time_s(tick, offset))
     cal = device_calibration(dut.rig)
     ticks = np.array([f.tick for f in frames], dtype=np.float64)
-    angles = np.unwrap(field_angles_rad(frames, cal))
+    bx = [f.bx_ut for f in frames]
+    by = [f.by_ut for f in frames]
+    angles = np.unwrap(field_angles_rad(bx, by, cal))
     slope, icept = np.polyfit(ticks, angles, 1)
     return lambda tick: float(slope * (tick + 2) + icept)
 
