@@ -100,8 +100,12 @@ def test_host_timeout_switches_off_within_the_timeout(dut: Dut) -> None:
     _go_away(dut)
     if dut.bench is not None:
         states = _poll_until(dut, last_contact + timeout_ms + 100)
+        # The line is heard by tick T (its status tick), so silence exceeds the
+        # timeout from tick T + timeout + 1; that tick computes 0 V, which is on
+        # the DAC once tick T + timeout + 2 has run: state.tick >= T + timeout + 3
+        # (state.tick counts ticks run; its dac_code is the code at the last edge).
         on_time = [s for s in states if s.tick <= last_contact + timeout_ms - 2]
-        late = [s for s in states if s.tick >= last_contact + timeout_ms + 2]
+        late = [s for s in states if s.tick >= last_contact + timeout_ms + 3]
         assert all(abs(s.v_cmd_v - 2.0) < 0.002 for s in on_time), "switched off too early"
         assert late, "no state after the timeout"
         assert all(s.mode == 0 and s.dac_code == 2048 for s in late), (

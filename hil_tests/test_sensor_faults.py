@@ -4,9 +4,10 @@ energised (DC 2 V, so only the supervisor stands between the fault and the IPMC)
 Each must put the 0 V code on the DAC within 2 ticks, report the fault (the bit
 in telemetry and status, a `! fault raised` event, latched until `clear`) and
 recover by itself when the sensor is back. Time base: 1 kHz telemetry, every
-frame checked: frame n carries the code of tick n, which reaches the DAC at the
-next edge; the first tick with the fault in place is F (support/faults.py), so
-frames F+1 on (the second tick) must carry the 0 V code.
+frame checked. Frame n carries the code tick n computed, which the DAC takes at
+the edge that starts tick n + 1. F is the first tick that runs with the fault in
+place (support/faults.py); "on the DAC within 2 ticks" = at the edge starting
+tick F + 1, so frames F onwards must carry the 0 V code.
 On a rig these are manual steps (docs/testing.md); the bench's emulated bus
 and sensor inject them.
 """
@@ -26,8 +27,9 @@ CASES = {
     "stuck_bus": (0x02, 2),
     "unplug": (0x01, 2),
     # by definition only after sup.stale_limit_ms (20) without a fresh sample, +2
-    # ticks, +1 for the sample already in flight when the data froze
-    "stale": (0x04, 20 + 3),
+    # ticks; the last fresh sample may come up to 2 ticks after the data froze
+    # (the conversion in flight and the sample period)
+    "stale": (0x04, 20 + 2 + 2),
 }
 RECOVERY_TICKS = 500
 
@@ -60,7 +62,7 @@ def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) ->
         gaps = stream.gaps
     assert gaps == 0, "telemetry frames lost: the check needs every tick"
 
-    late = [f for f in during if f.tick >= first + deadline - 1 and f.tick < t_clear]
+    late = [f for f in during if f.tick >= first + deadline - 2 and f.tick < t_clear]
     assert late, "no frames after the fault"
     energised = [(f.tick - first, f.dac_code, f.v_cmd_v) for f in late if f.dac_code != zero_code]
     assert not energised, (
@@ -75,10 +77,12 @@ def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) ->
     raised = [e for e in st_events if e.kind == "fault" and "raised" in e.values]
     assert any(int(e.values["raised"], 16) & bit for e in raised), st_events
 
+    zero_from = min(f.tick for f in during if f.dac_code == zero_code) - first
     back = [f for f in after if f.faults == 0 and abs(f.v_cmd_v - DC_V) < 0.002]
     assert back, f"{fault}: no recovery within {RECOVERY_TICKS} ticks of the sensor's return"
     print(
-        f"\n{fault}: 0 V from tick +{deadline - 1}, recovered {back[0].tick - t_clear} ticks "
+        f"\n{fault}: 0 V code from frame F+{zero_from} (allowed F+{deadline - 2}), "
+        f"recovered {back[0].tick - t_clear} ticks "
         "after the sensor came back"
     )
     status = dut.rig.status()
