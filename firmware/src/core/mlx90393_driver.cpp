@@ -62,7 +62,7 @@ Mlx90393Driver::Mlx90393Driver()
   period_ticks_ = compute_period_ticks();
 }
 
-bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res) {
+bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res_sel) {
   if (!(range_ut > 0.0f) || !(range_ut < 1.0e9f)) return false;  // also rejects NaN and inf
   const float need = range_ut * kRangeMargin;
   bool found = false;
@@ -76,7 +76,7 @@ bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t*
         found = true;
         best = lsb;
         *gain_sel = g;
-        *res = r;
+        *res_sel = r;
       }
     }
   }

@@ -76,7 +76,7 @@ class Mlx90393Driver {
   bool configure(const SensorConfig& cfg, uint16_t stale_limit_ms);
   static bool config_valid(const SensorConfig& cfg);
   // Smallest XY LSB whose full scale is >= 1.25 x range_ut (false: none).
-  static bool select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res);
+  static bool select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res_sel);
   // One step per 1 ms tick. Returns true and fills *out when a fresh sample arrived.
   bool step(I2cBus& bus, uint64_t now_us, FieldSample* out);
   uint32_t faults() const { return faults_; }  // active kFaultSensor* bits; 0 = healthy
