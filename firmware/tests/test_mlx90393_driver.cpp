@@ -136,6 +136,8 @@ TEST(MlxDriverInit, SequenceToStreaming) {
   EXPECT_EQ(r.emul.reg(2), 0x0008);
   EXPECT_EQ(r.emul.reg(0x0A), static_cast<uint16_t>(Mlx90393Driver::kProbePattern ^ 0x0101));
   EXPECT_LE(r.max_transfers_per_step, 4u);
+  // The longest init step, three WRs: 3 x (117.5 + 50) us = 502.5 us of bus time.
+  EXPECT_EQ(r.max_bus_ns_per_step, 502500u);
 }
 
 TEST(MlxDriverInit, IllegalConfigureChangesNothing) {
@@ -184,6 +186,10 @@ TEST(MlxDriverPacing, FiveHundredHertzAtOsr0DigFilt2) {
   EXPECT_EQ(r.emul.not_ready(), 0u);
   EXPECT_EQ(r.emul.double_reads(), 0u);
   EXPECT_LE(r.max_transfers_per_step, 4u);
+  // Streaming steps: RM (190 us) + SM (100 us) at most.
+  r.max_bus_ns_per_step = 0;
+  for (int i = 0; i < 100; ++i) r.tick();
+  EXPECT_EQ(r.max_bus_ns_per_step, 290000u);
 }
 
 TEST(MlxDriverPacing, SlowerSettingsAndTheAgeFloor) {

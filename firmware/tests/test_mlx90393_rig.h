@@ -58,6 +58,7 @@ struct Rig {
   FieldSample last{};
   uint64_t last_step_us = 0;
   uint32_t max_transfers_per_step = 0;
+  uint64_t max_bus_ns_per_step = 0;  // modelled I2C time one step kept the bus busy
 
   explicit Rig(uint64_t seed = 1) : emul(seed) {
     bus.attach(Mlx90393Emul::kDefaultAddress, &emul);
@@ -70,6 +71,10 @@ struct Rig {
     const bool got = drv.step(filter, clock.now_us(), &last);
     const uint32_t n = static_cast<uint32_t>(filter.commands.size() - before_f);
     if (n > max_transfers_per_step) max_transfers_per_step = n;
+    const uint64_t t0_ns = last_step_us * 1000u;
+    if (n > 0 && bus.bus_time_ns() > t0_ns && bus.bus_time_ns() - t0_ns > max_bus_ns_per_step) {
+      max_bus_ns_per_step = bus.bus_time_ns() - t0_ns;
+    }
     clock.advance_us(1000);
     return got;
   }
