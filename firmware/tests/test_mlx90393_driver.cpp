@@ -487,5 +487,19 @@ TEST(MlxDriverFault, ResetStatusWhileStreamingReinitialises) {
   EXPECT_EQ(r.drv.faults(), 0u);
 }
 
+TEST(MlxDriverFault, ChipResettingDuringInitIsAnError) {
+  Rig r;
+  // Every register write answers RS: the chip reboots under the driver's hands.
+  r.filter.mutate = [](uint8_t cmd, uint8_t* rx, uint8_t) {
+    if (cmd == mlx::kCmdWr) rx[0] |= mlx::kStatusRs;
+  };
+  const int t = r.ticks_to_fault(kFaultSensorError, 40);
+  ASSERT_GT(t, 0);
+  EXPECT_LE(t, 3 * 4);  // three attempts of EX/RT + 2 ms wait + WR
+  EXPECT_EQ(r.drv.reinits(), 3u);
+  r.filter.mutate = nullptr;
+  EXPECT_GT(r.ticks_to_healthy_sample(100), 0);
+}
+
 }  // namespace
 }  // namespace meeso

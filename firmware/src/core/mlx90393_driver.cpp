@@ -42,6 +42,7 @@ Mlx90393Driver::Mlx90393Driver()
       t_sample_us_(0),
       conv_end_ns_(0),
       errors_in_row_(0),
+      init_restarts_(0),
       age_armed_(false),
       age_ref_us_(0),
       have_last_raw_(false),
@@ -133,6 +134,7 @@ uint32_t Mlx90393Driver::compute_period_ticks() const {
 void Mlx90393Driver::fail(uint32_t bit) {
   // The newest cause replaces older ones: the bits say why the last attempt failed.
   faults_ = bit;
+  init_restarts_ = 0;
   state_ = State::kBackoff;
   fault_us_ = now_us_;
   sm_outstanding_ = false;
@@ -141,7 +143,12 @@ void Mlx90393Driver::fail(uint32_t bit) {
 
 void Mlx90393Driver::restart_after_reset() {
   // The chip lost its registers (RS): set it up again at once. Not a fault by
-  // itself; the stale bound still runs, so a chip that keeps resetting faults.
+  // itself; the stale bound still runs while streaming, and a chip that keeps
+  // resetting during the initialisation itself is a persistent error.
+  if (state_ != State::kStreaming && ++init_restarts_ >= kErrorLimit) {
+    fail(kFaultSensorError);
+    return;
+  }
   state_ = State::kStart;
   sm_outstanding_ = false;
 }
@@ -331,6 +338,7 @@ void Mlx90393Driver::do_init_step(I2cBus& bus) {
     case State::kFirstSm:
       if (!start_measurement(bus)) return;
       state_ = State::kStreaming;
+      init_restarts_ = 0;
       if (!age_armed_ || faults_ != 0) {
         // Fresh start (boot, new config, recovery): the age bound runs from here.
         age_armed_ = true;

@@ -132,6 +132,7 @@ class Mlx90393Driver {
   uint64_t t_sample_us_;  // timestamp of the outstanding SM's sample
   uint64_t conv_end_ns_;  // its data-ready time
   uint8_t errors_in_row_;
+  uint8_t init_restarts_;  // RS seen during the initialisation, in a row
 
   bool age_armed_;
   uint64_t age_ref_us_;  // last fresh sample (or stream start)
