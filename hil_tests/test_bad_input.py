@@ -84,15 +84,12 @@ def test_crc_errors_and_oversized_lines(dut: Dut) -> None:
     reply = send_raw(dut.rig, "c1", b"@c1 dc 3*0000\n")
     assert isinstance(reply, ErrorReply) and reply.code == 6
     long_line = b"@c2 set dc.voltage_v " + b"1" * 200 + b"\n"
-    stray: list[Reply | ErrorReply] = []
+    stray: list[Reply | ErrorReply] = []  # replies no request is waiting for
     dut.rig.transport.stray_reply_callbacks.append(stray.append)
     dut.rig.transport.write(long_line)
-    dut.rig.ping()  # a valid command after it: its reply proves the resync
-    assert dut.rig.ping() >= 0
-    toolong = [r for r in stray if isinstance(r, ErrorReply) and r.code == 7]
-    if not toolong:  # the device echoed the id of the too-long line: ask again with a box
-        reply = send_raw(dut.rig, "c3", b"@c3 " + b"x" * 300 + b"\n")
-        assert isinstance(reply, ErrorReply) and reply.code == 7
+    dut.rig.ping()  # answered after the long line's reply: lines are answered in order
+    codes = [(r.code if isinstance(r, ErrorReply) else "ok") for r in stray]
+    assert codes == [7], f"a too-long line must get exactly one E_TOOLONG, got {codes}"
     assert snapshot(dut.rig) == before
 
 
