@@ -1,8 +1,22 @@
 #include "voltage_laws.h"
 
 #include "fastmath.h"
+#include "mlx90393_regs.h"
 
 namespace meeso {
+
+namespace {
+const uint32_t kTickUs = 1000;
+// A crossing is found when the sample after it arrives, 1-3 ms + up to a
+// sample period after the crossing; with a gap that is still under
+// kGapPeriods periods (below) this caps the ticks ever rewritten, so the
+// rewrite stays a short loop in the tick.
+const uint16_t kMaxRewriteTicks = 32;
+// Interpolating over more than a few sample periods would guess where a
+// crossing lay inside a sensor fault or gap: then the new level counts from
+// the first sample after it (the moment that sample stands for).
+const uint32_t kGapPeriods = 3;
+}  // namespace
 
 void BitDelayLine::reset() {
   // O(1), so a mode change in the tick stays cheap: bits older than count_
@@ -22,6 +36,20 @@ void BitDelayLine::push(bool bit) {
   if (count_ < kDelayMaxSamples) ++count_;
 }
 
+void BitDelayLine::set_recent(uint16_t n, bool bit) {
+  if (n > count_) n = count_;
+  uint16_t pos = head_;
+  for (uint16_t i = 0; i < n; ++i) {
+    pos = static_cast<uint16_t>(pos == 0 ? kDelayMaxSamples - 1u : pos - 1u);
+    const uint8_t mask = static_cast<uint8_t>(1u << (pos & 7u));
+    if (bit) {
+      bits_[pos >> 3] = static_cast<uint8_t>(bits_[pos >> 3] | mask);
+    } else {
+      bits_[pos >> 3] = static_cast<uint8_t>(bits_[pos >> 3] & ~mask);
+    }
+  }
+}
+
 bool BitDelayLine::delayed(uint16_t k) const {
   if (!filled(k)) return false;
   uint16_t pos = static_cast<uint16_t>(head_ >= k ? head_ - k : head_ + kDelayMaxSamples - k);
@@ -30,6 +58,10 @@ bool BitDelayLine::delayed(uint16_t k) const {
 
 void VoltageLaws::reset() {
   line_.reset();
+  have_prev_ = false;
+  prev_axis_ = 0;
+  prev_field_ut_ = 0.0f;
+  prev_t_us_ = 0;
   // Keys that no float has as its bits... NaN patterns are rejected by the
   // parameter table, and a stale key only costs one recomputation.
   sine_phase_key_ = square_phase_key_ = duty_key_ = 0xffffffffu;
@@ -46,19 +78,64 @@ uint32_t VoltageLaws::phase_bam_(float deg, uint32_t* key, uint32_t* bam) {
   return *bam;
 }
 
+// A fresh sample, after this tick's bit was pushed with its level: if it
+// and the previous sample straddle the midpoint, the bits from the crossing
+// on are rewritten (they were pushed with the old level while the crossing
+// was still unknown).
+void VoltageLaws::delay_sample_(const Config& cfg, const LawInputs& in, float mid) {
+  const uint8_t axis = cfg.law.delay_axis;
+  const bool ok_prev = have_prev_ && prev_axis_ == axis;
+  const float v1 = prev_field_ut_ - mid;
+  const uint32_t t1 = prev_t_us_;
+  have_prev_ = true;
+  prev_axis_ = axis;
+  prev_field_ut_ = in.axis_field_ut;
+  prev_t_us_ = in.sample_t_us;
+  if (!ok_prev) return;  // first sample, or another axis: nothing to place between
+  const float v2 = in.axis_field_ut - mid;
+  const bool b2 = v2 >= 0.0f;
+  if ((v1 >= 0.0f) == b2) return;
+  // Unsigned differences of the 32-bit clock are right across its wrap.
+  const uint32_t dt_us = in.sample_t_us - t1;
+  const uint32_t gap_us =
+      kGapPeriods * (mlx::sm_time_us(cfg.sensor.osr, cfg.sensor.dig_filt, 0, mlx::kAxisXY) + kTickUs);
+  uint32_t tc_us = in.sample_t_us;
+  if (dt_us <= gap_us) {
+    // Linear interpolation; the signs differ, so v1 - v2 != 0 and the
+    // fraction lies in [0, 1]. One float divide per crossing.
+    const float frac = v1 / (v1 - v2);
+    tc_us = t1 + static_cast<uint32_t>(static_cast<float>(dt_us) * frac + 0.5f);
+  }
+  // Bit j stands for tick j's time: the ticks at or after tc are this one and
+  // the (now - tc) / 1 ms before it. A crossing stamped after now (it cannot
+  // be, the sample was converted before it was read) counts from this tick.
+  const uint32_t back_us = in.now_us - tc_us;
+  if (back_us > 0x7fffffffu) return;  // this tick's bit already has the new level
+  const uint32_t back_ticks = back_us / kTickUs;  // 32-bit divide: one instruction on the M3
+  const uint16_t n = back_ticks >= kMaxRewriteTicks ? kMaxRewriteTicks : static_cast<uint16_t>(back_ticks + 1u);
+  line_.set_recent(n, b2);
+}
+
 float VoltageLaws::delay_(const Config& cfg, const LawInputs& in) {
   uint16_t k = cfg.law.delay_samples;
-  // Eq. 13 reads the signal k samples back: the bit pushed k ticks before
-  // this one, so push after reading (k = 1 is the previous tick's bit).
-  bool out = line_.delayed(k);
-  bool ok = line_.filled(k);
-  if (in.have_sample) {
-    float mid = cfg.law.delay_axis == 0 ? cfg.cal.offset_x_ut : cfg.cal.offset_y_ut;
-    // sign(b - mid) with sign(0) = +1 (Eq. 12): at the midpoint the bit is
-    // high. For finite floats b - mid >= 0 is exactly b >= mid.
-    line_.push(in.axis_field_ut >= mid);
+  if (!in.have_sample) {
+    // No signal: a line with a hole would no longer be a delay of it; start
+    // again (0 V for k ticks) when samples come back.
+    line_.reset();
+    have_prev_ = false;
+    return 0.0f;
   }
-  if (!ok) return 0.0f;
+  const float mid = cfg.law.delay_axis == 0 ? cfg.cal.offset_x_ut : cfg.cal.offset_y_ut;
+  // sign(b - mid) with sign(0) = +1 (Eq. 12): at the midpoint the bit is
+  // high. For finite floats b - mid >= 0 is exactly b >= mid. The held
+  // sample is this tick's level unless a fresh one moves the crossing.
+  line_.push(in.axis_field_ut - mid >= 0.0f);
+  if (in.sample_fresh || !have_prev_) delay_sample_(cfg, in, mid);
+  // The code goes out at now + 1 tick and Eq. 13 reads b k ticks before
+  // that: the bit of tick now + 1 - k, the (k-1)-th before this tick's
+  // (k = 1: this tick's bit).
+  if (!line_.filled(k)) return 0.0f;
+  bool out = line_.delayed(k);
   if (cfg.law.delay_invert) out = !out;
   return out ? cfg.law.delay_amplitude_v : 0.0f;
 }

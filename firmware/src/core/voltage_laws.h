@@ -8,12 +8,21 @@
 //   SINE   A sin(theta + phi) + offset                  (Eq. 10)
 //   SQUARE A if frac((theta + phi) / 2pi) < duty else 0  (Eq. 11 at duty 0.5,
 //          sign(0) = +1 per Eq. 12: high on [0, pi), and at theta + phi = 0)
-//   DELAY  Eq. 13: the delay axis thresholded at its calibrated midpoint,
-//          pushed every tick (the latest sample held, as the paper's DAQ
-//          sampled the held analog output) into a k-tick delay line; A when
-//          the bit k ticks ago is 1 (delay.invert flips the bit).
+//   DELAY  Eq. 13: u(t) = A when b(t - k Ts) >= its calibrated midpoint
+//          (delay.invert flips the bit), on the continuous field b. The line
+//          holds one bit per tick: bit j says where b was at tick j's time.
+//          Samples arrive every ~2 ms, 1-3 ms after the moment they stand
+//          for, so the latest sample alone would put each crossing up to
+//          ~5 ticks late. When two consecutive samples straddle the midpoint
+//          the crossing time is interpolated between them and the bits of the
+//          ticks from that time on, already pushed with the old value, are
+//          rewritten. The code for the edge at now + 1 tick reads the bit of
+//          tick now + 1 - k, so the output flips at the first DAC edge at or
+//          after crossing + k Ts (within one tick of Eq. 13) whenever the
+//          crossing is known before that edge (k > the sensor latency).
 // SINE and SQUARE give 0 V until the tracker is locked; DELAY gives 0 V until
-// k ticks with a sample have been pushed since reset().
+// k ticks with a sample have been pushed since reset(), and restarts (0 V
+// for k ticks) when the samples stop (have_sample false).
 //
 // Angles are handled as binary angles (fastmath.h); the phase and duty
 // conversions are cached and redone only when their configured value changes.
@@ -31,6 +40,9 @@ struct LawInputs {
   bool locked;          // tracker locked
   bool have_sample;     // at least one sample since the driver came up
   float axis_field_ut;  // latest sample of the delay axis (held)
+  bool sample_fresh;    // axis_field_ut is a sample that arrived this tick
+  uint32_t sample_t_us;  // time the held sample stands for (low 32 bits of us)
+  uint32_t now_us;       // this tick's time, same clock; its code goes out at now + 1 tick
 };
 
 // k-tick delay line of bits (a bit per tick, not a float: 250 bytes for 2000).
@@ -43,6 +55,9 @@ class BitDelayLine {
   // than k bits were pushed or k is out of range.
   bool delayed(uint16_t k) const;
   bool filled(uint16_t k) const { return k >= 1 && k <= kDelayMaxSamples && count_ >= k; }
+  // Overwrites the n most recent bits (the last push included) with `bit`;
+  // n is capped at the bits pushed so far.
+  void set_recent(uint16_t n, bool bit);
 
  private:
   uint8_t bits_[(kDelayMaxSamples + 7) / 8];
@@ -58,9 +73,16 @@ class VoltageLaws {
 
  private:
   float delay_(const Config& cfg, const LawInputs& in);
+  void delay_sample_(const Config& cfg, const LawInputs& in, float mid);
   uint32_t phase_bam_(float deg, uint32_t* key, uint32_t* bam);
 
   BitDelayLine line_;
+  // The previous sample of the delay axis, to place a midpoint crossing
+  // between it and the next one.
+  bool have_prev_;
+  uint8_t prev_axis_;
+  float prev_field_ut_;
+  uint32_t prev_t_us_;
   // Caches keyed by the float bit patterns of the configured values.
   uint32_t sine_phase_key_, sine_phase_bam_;
   uint32_t square_phase_key_, square_phase_bam_;
