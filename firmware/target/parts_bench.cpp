@@ -197,16 +197,27 @@ void adoption_costs() {
   new (&driver) meeso::Mlx90393Driver();
   driver.configure(cfg.sensor, cfg.sup.stale_limit_ms);
   cfg.sensor.osr = 1;
+  // service() plans the sensor and builds the output stage; the tick only
+  // applies the plan and copies the stage. Both halves are reported.
+  meeso::Mlx90393Driver::Plan plan;
   uint32_t t0 = instr::now();
-  driver.configure(cfg.sensor, cfg.sup.stale_limit_ms);
-  const uint32_t drv = instr::to_instructions(instr::now() - t0);
+  meeso::Mlx90393Driver::plan(cfg.sensor, &plan);
+  const uint32_t drv_plan = instr::to_instructions(instr::now() - t0);
+  t0 = instr::now();
+  driver.apply(plan, cfg.sup.stale_limit_ms);
+  const uint32_t drv_apply = instr::to_instructions(instr::now() - t0);
   new (&output) meeso::OutputStage();
   cfg.out.cal_volts_a = -3.2f;
   t0 = instr::now();
   output.configure(cfg.out);
   const uint32_t out = instr::to_instructions(instr::now() - t0);
+  static meeso::OutputStage copy;
+  t0 = instr::now();
+  copy = output;
+  const uint32_t out_copy = instr::to_instructions(instr::now() - t0);
   runner_io::Line l;
-  l.s("adoption (inside tick) driver.configure(osr change)=").u(drv).s(" output.configure(new cal)=").u(out);
+  l.s("adoption: in tick driver.apply(osr change)=").u(drv_apply).s(" output copy=").u(out_copy);
+  l.s(" | in service driver.plan=").u(drv_plan).s(" output.configure=").u(out);
   runner_io::print(l.c_str());
 }
 

@@ -50,7 +50,8 @@ void Firmware::begin() {
   host_seen_ = 0;
   host_seen_ack_ = 0;
   last_host_us_ = board_.now_us();
-  driver_.configure(cfg_.sensor, cfg_.sup.stale_limit_ms);
+  Mlx90393Driver::plan(cfg_.sensor, &staged_sensor_);
+  driver_.apply(staged_sensor_, cfg_.sup.stale_limit_ms);
   tracker_.reset();
   laws_.reset();
   output_.configure(cfg_.out);
@@ -92,7 +93,7 @@ uint32_t Firmware::latency_us_for_(const Config& c) {
 void Firmware::adopt_(const Config& next, bool clear_latched) {
   if (next.mode != cfg_.mode) laws_.reset();  // a new law starts with an empty delay line
   if (sensor_config_changed(next, cfg_)) {
-    driver_.configure(next.sensor, next.sup.stale_limit_ms);
+    driver_.apply(staged_sensor_, next.sup.stale_limit_ms);
     tracker_.reset();
     have_sample_ = false;
   } else if (cal_changed(next.cal, cfg_.cal)) {
@@ -211,6 +212,9 @@ void Firmware::post_change(const Config& cfg, bool clear_latched) {
   // Only written while the mailbox is empty, so the tick never reads it half-built.
   mailbox_out_ = out_changed(cfg.out, accepted_.out);
   if (mailbox_out_) staged_output_.configure(cfg.out);
+  // Planning the sensor costs ~10k instructions on the M3: here, never in the tick.
+  // The table validated cfg.sensor, so plan() succeeds.
+  if (sensor_config_changed(cfg, accepted_)) Mlx90393Driver::plan(cfg.sensor, &staged_sensor_);
   accepted_ = cfg;
   mailbox_ = cfg;
   mailbox_clear_ = clear_latched;

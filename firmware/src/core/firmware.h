@@ -109,6 +109,7 @@ class Firmware : private CommandTarget {
   volatile bool mailbox_clear_;
   bool mailbox_out_;            // the change carries a new output calibration...
   OutputStage staged_output_;   // ...already configured here by service()
+  Mlx90393Driver::Plan staged_sensor_;  // the sensor plan for the pending change (service())
   volatile uint32_t forced_off_;  // tick -> service: host timeout switched the mode OFF
   uint32_t forced_off_seen_;
   volatile uint32_t host_seen_;   // service -> tick: a valid line arrived

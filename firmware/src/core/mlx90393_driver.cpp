@@ -60,7 +60,7 @@ Mlx90393Driver::Mlx90393Driver()
   cfg_.dig_filt = 2;
   cfg_.range_ut = 5000.0f;
   select_gain_res(cfg_.range_ut, &gain_, &res_);
-  period_ticks_ = compute_period_ticks();
+  period_ticks_ = compute_period_ticks(cfg_);
 }
 
 bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res_sel) {
@@ -92,13 +92,27 @@ bool Mlx90393Driver::config_valid(const SensorConfig& cfg) {
   return select_gain_res(cfg.range_ut, &g, &r);
 }
 
+bool Mlx90393Driver::plan(const SensorConfig& cfg, Plan* out) {
+  if (!config_valid(cfg)) return false;
+  out->cfg = cfg;
+  select_gain_res(cfg.range_ut, &out->gain_sel, &out->res);
+  out->period_ticks = compute_period_ticks(cfg);
+  return true;
+}
+
 bool Mlx90393Driver::configure(const SensorConfig& cfg, uint16_t stale_limit_ms) {
-  if (!config_valid(cfg) || stale_limit_ms == 0) return false;
+  Plan p;
+  return stale_limit_ms != 0 && plan(cfg, &p) && apply(p, stale_limit_ms);
+}
+
+bool Mlx90393Driver::apply(const Plan& p, uint16_t stale_limit_ms) {
+  if (stale_limit_ms == 0) return false;
   stale_limit_ms_ = stale_limit_ms;
-  if (same_sensor_config(cfg, cfg_)) return true;
-  cfg_ = cfg;
-  select_gain_res(cfg_.range_ut, &gain_, &res_);
-  period_ticks_ = compute_period_ticks();
+  if (same_sensor_config(p.cfg, cfg_)) return true;
+  cfg_ = p.cfg;
+  gain_ = p.gain_sel;
+  res_ = p.res;
+  period_ticks_ = p.period_ticks;
   // New settings reach the chip through a full initialisation; a faulted
   // driver keeps its retry schedule and uses them at the next attempt.
   if (state_ != State::kBackoff) state_ = State::kStart;
@@ -119,11 +133,11 @@ uint32_t Mlx90393Driver::stale_limit_us() const {
   return limit > floor_us ? limit : floor_us;
 }
 
-uint32_t Mlx90393Driver::compute_period_ticks() const {
+uint32_t Mlx90393Driver::compute_period_ticks(const SensorConfig& cfg) {
   // RM + SM in one step, the next RM once the conversion is done.
   const uint64_t sm_cmd_ns = mlx::i2c_transfer_ns(1, 1 + kRmXyBytes) + mlx::i2c_command_received_ns(1);
   const uint64_t ready_ns = sm_cmd_ns +
-                            static_cast<uint64_t>(mlx::sm_time_us(cfg_.osr, cfg_.dig_filt, 0, mlx::kAxisXY) +
+                            static_cast<uint64_t>(mlx::sm_time_us(cfg.osr, cfg.dig_filt, 0, mlx::kAxisXY) +
                                                   kReadyMarginUs) *
                                 1000u;
   const uint64_t wait_ns = ready_ns - mlx::i2c_command_received_ns(1);

@@ -71,8 +71,23 @@ class Mlx90393Driver {
   static const uint16_t kConf1 = 0x0180;      // BURST_SEL = X|Y; everything else off
   static const uint16_t kProbePattern = 0xA53C;
 
+  // Everything derived from a SensorConfig. Working it out costs ~10k
+  // Cortex-M3 instructions (a float search over gain/resolution and 64-bit
+  // timing arithmetic), so the firmware plans in service() and the tick only
+  // applies the finished plan.
+  struct Plan {
+    SensorConfig cfg;
+    uint8_t gain_sel;
+    uint8_t res;
+    uint32_t period_ticks;
+  };
+
   Mlx90393Driver();
   // Returns false (and changes nothing) for an illegal configuration.
+  static bool plan(const SensorConfig& cfg, Plan* out);
+  // Cheap: adopts a plan made by plan(). Returns false for stale_limit_ms 0.
+  bool apply(const Plan& plan, uint16_t stale_limit_ms);
+  // plan() + apply(), for set-up code and tests.
   bool configure(const SensorConfig& cfg, uint16_t stale_limit_ms);
   static bool config_valid(const SensorConfig& cfg);
   // Smallest XY LSB whose full scale is >= 1.25 x range_ut (false: none).
@@ -112,7 +127,7 @@ class Mlx90393Driver {
   void do_stream_step(I2cBus& bus, FieldSample* out, bool* got);
   uint16_t conf0() const;
   uint16_t conf2() const;
-  uint32_t compute_period_ticks() const;
+  static uint32_t compute_period_ticks(const SensorConfig& cfg);
 
   SensorConfig cfg_;
   uint16_t stale_limit_ms_;
