@@ -192,3 +192,59 @@ def calibrate_output(
     else:
         raise CalibrationError(f"the device refused the output calibration: {last}")
     return OutputCalibrationResult(codes[0], volts[0], codes[1], volts[1], applied)
+
+
+@dataclass(frozen=True)
+class ZeroCalibration:
+    zero_rad: float
+    bx_ut: float
+    by_ut: float
+    samples: int
+    applied: Any
+
+    def as_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+def calibrate_zero(
+    rig: Rig,
+    *,
+    magnet_angle_deg: float = 0.0,
+    duration_s: float = 0.3,
+    write: bool = True,
+) -> ZeroCalibration:
+    """With the magnet held still at a known angle (its 0 mark by default), set
+    cal.zero_rad so the device reads that angle. Uses the device's own cal.offset_*
+    and cal.w_*, so run `calibrate sensor` first."""
+    names = ("cal.offset_x_ut", "cal.offset_y_ut", "cal.w_xx", "cal.w_xy", "cal.w_yx", "cal.w_yy")
+    cx, cy, wxx, wxy, wyx, wyy = (float(rig.get(n)) for n in names)
+    bx: list[float] = []
+    by: list[float] = []
+    with rig.stream(200.0, duration_s=duration_s) as frames:
+        for frame in frames:
+            if frame.faults & 0x1F:
+                raise CalibrationError(
+                    f"sensor fault 0x{frame.faults:x}; check the sensor wiring (`meeso status`)"
+                )
+            if frame.bx_ut == 0.0 and frame.by_ut == 0.0:
+                continue  # no sample yet
+            bx.append(frame.bx_ut)
+            by.append(frame.by_ut)
+    if len(bx) < 5:
+        raise CalibrationError("too few field samples; is the sensor streaming? (`meeso status`)")
+    mx, my = sum(bx) / len(bx), sum(by) / len(by)
+    spread = max(max(bx) - min(bx), max(by) - min(by))
+    dx, dy = mx - cx, my - cy
+    radius = math.hypot(wxx * dx + wxy * dy, wyx * dx + wyy * dy)
+    # A calibrated field sits on the unit circle; a turning magnet smears it.
+    if not 0.5 < radius < 1.5:
+        raise CalibrationError(
+            f"the field is {radius:.2f} of the calibrated radius: run `meeso calibrate sensor` "
+            "first, with the magnet turning"
+        )
+    if spread * math.hypot(wxx, wyy) > 0.2:
+        raise CalibrationError("the field moved while recording: hold the magnet still at its mark")
+    whitened = math.atan2(wyx * dx + wyy * dy, wxx * dx + wxy * dy)
+    zero = math.remainder(math.radians(magnet_angle_deg) - whitened, 2 * math.pi)
+    applied = rig.set("cal.zero_rad", zero) if write else None
+    return ZeroCalibration(zero, mx, my, len(bx), applied)

@@ -230,3 +230,32 @@ def test_trace_records_the_wire(cli: Cli, tmp_path: Path) -> None:
     assert any(" > @" in s and " id*" in s for s in sent)
     assert any(" ping*" in s for s in sent)
     assert any(" ok ping tick=" in g for g in got)
+
+
+def test_calibrate_zero_reads_the_held_magnet_as_its_mark(cli: Cli) -> None:
+    """A still field at angle atan2(200, 500) under a unit-radius calibration: the
+    zero that makes it read 0 deg (or 90 deg) follows from geometry alone."""
+    still = VirtualBench(lambda t: (500.0, 200.0, 0.0), seed=3, noise_ut=0.5).start()
+    try:
+        inv_r = 1.0 / math.hypot(500.0, 200.0)
+        for name, value in (("cal.w_xx", inv_r), ("cal.w_yy", inv_r)):
+            assert cli("set", name, str(value), "--port", still.port, port=False).code == 0
+        r = cli("calibrate", "zero", "--json", "--port", still.port, port=False)
+        assert r.code == 0, r.err
+        assert r.json()["zero_rad"] == pytest.approx(-math.atan2(200.0, 500.0), abs=2e-3)
+        got = cli("get", "cal.zero_rad", "--json", "--port", still.port, port=False).json()
+        assert got["value"] == pytest.approx(-math.atan2(200.0, 500.0), abs=2e-3)
+        r = cli("calibrate", "zero", "--angle", "90", "--json", "--port", still.port, port=False)
+        assert r.json()["zero_rad"] == pytest.approx(math.pi / 2 - math.atan2(200, 500), abs=2e-3)
+    finally:
+        still.stop()
+
+
+def test_calibrate_zero_refuses_an_uncalibrated_sensor(cli: Cli) -> None:
+    still = VirtualBench(lambda t: (100.0, 50.0, 0.0), seed=3, noise_ut=0.5).start()
+    try:
+        r = cli("calibrate", "zero", "--port", still.port, "-q", port=False)
+    finally:
+        still.stop()
+    assert r.code == 1
+    assert "calibrate sensor" in r.err

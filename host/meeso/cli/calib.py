@@ -55,6 +55,21 @@ def cmd_cal_sensor(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_cal_zero(args: argparse.Namespace) -> int:
+    from ..calibrate import calibrate_zero
+
+    with connect(args) as rig:
+        r = calibrate_zero(rig, magnet_angle_deg=args.angle, write=not args.dry_run)
+    emit(
+        args,
+        r.as_dict(),
+        f"zero: field ({r.bx_ut:.1f}, {r.by_ut:.1f}) uT over {r.samples} samples reads as "
+        f"{args.angle:g} deg with cal.zero_rad {r.zero_rad:.4f} "
+        + ("(not written: --dry-run)" if args.dry_run else "(written)"),
+    )
+    return EXIT_OK
+
+
 def cmd_cal_output(args: argparse.Namespace) -> int:
     from ..calibrate import calibrate_output
 
@@ -83,7 +98,7 @@ def cmd_cal_output(args: argparse.Namespace) -> int:
 
 def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
     p = sub.add_parser("calibrate", help="sensor ellipse fit or output two-point calibration")
-    csub = p.add_subparsers(dest="what", required=True, metavar="{sensor,output}")
+    csub = p.add_subparsers(dest="what", required=True, metavar="{sensor,zero,output}")
 
     s = csub.add_parser(
         "sensor",
@@ -108,6 +123,19 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     )
     s.add_argument("--dry-run", action="store_true", help="fit and report, write nothing")
     s.set_defaults(func=cmd_cal_sensor)
+
+    z = csub.add_parser(
+        "zero",
+        parents=[common],
+        help="with the magnet held at its 0 mark, set cal.zero_rad",
+        description="Hold the actuation magnet still with its dipole along +x (or at --angle) and "
+        "run this after `calibrate sensor`: it sets cal.zero_rad so the device reads that angle.",
+    )
+    z.add_argument(
+        "--angle", type=float, default=0.0, metavar="DEG", help="the magnet's angle now (default 0)"
+    )
+    z.add_argument("--dry-run", action="store_true", help="compute and report, write nothing")
+    z.set_defaults(func=cmd_cal_zero)
 
     o = csub.add_parser(
         "output",
