@@ -5,7 +5,8 @@
 //   - SQUARE / SINE output edges lie within 3 deg RMS of the commanded magnet
 //     angle after lock, at 0.25 / 0.5 / 1 / 2 / 4 Hz;
 //   - lock comes within 1.5 revolutions, and again after a frequency step;
-//   - DELAY at exactly 1 Hz equals Eq. 13 within one tick.
+//   - DELAY at exactly 1 Hz equals Eq. 13 within one tick (on the true field,
+//     and with noise on the straight lines between the samples).
 // Edge errors are measured against the true magnet angle at the tick edge
 // where the DAC code changed. Figures are printed for the report.
 #include <gtest/gtest.h>
@@ -13,6 +14,8 @@
 #include <math.h>
 #include <stdio.h>
 
+#include <algorithm>
+#include <cstdlib>
 #include <string>
 #include <vector>
 
@@ -210,80 +213,109 @@ TEST(SystemPhase, RelocksAfterAFrequencyStep) {
   }
 }
 
-// Eq. 13: u = 3 V when the magnetometer signal k samples ago was above its
-// midpoint. Computed here from the held samples the firmware saw (the
-// paper's b_m is the sampled, held sensor signal), then compared tick by tick.
+// The samples the firmware saw (moment, Y field), in order.
+struct SampleLog {
+  std::vector<double> t_ms, by_ut;
+  void record(const meeso::FieldSample& s) {
+    t_ms.push_back(static_cast<double>(s.t_us) * 1e-3);
+    by_ut.push_back(s.by_ut);
+  }
+  // The straight line between the samples around t (ms).
+  double at(double t) const {
+    size_t j = 1;
+    while (j + 1 < t_ms.size() && t_ms[j] < t) ++j;
+    return by_ut[j - 1] + (by_ut[j] - by_ut[j - 1]) * (t - t_ms[j - 1]) / (t_ms[j] - t_ms[j - 1]);
+  }
+};
+
+// Eq. 13 with the rig's ~2 deg of sensor noise: u = 3 V at a DAC edge when
+// the Y field k ms before it was at or above its midpoint, the field between
+// samples taken as the straight line between them (computed here from the
+// samples the firmware saw), compared edge by edge. Noise makes the signal
+// chatter across the midpoint; a mismatch is allowed only within one tick
+// of a crossing of that reference.
 TEST(SystemPhase, DelayAtOneHertzEqualsEquation13WithinOneTick) {
   Rig r(1.0);
   r.calibrate();
-  const float mid = r.h.due.fw().config().cal.offset_y_ut;
+  const double mid = r.h.due.fw().config().cal.offset_y_ut;
   ASSERT_EQ("ok delay samples=250 amplitude_v=3", r.h.request("delay samples=250 amplitude_v=3"));
   r.h.step(2);  // adopted
   const int k = 250;
-  std::vector<int> bit;   // bit[j]: held Y sample above its midpoint after tick j
-  std::vector<int> high;  // high[j]: DAC at the high level after tick j
+  SampleLog log;
+  std::vector<double> edge_ms;  // the DAC edge that just happened (the clock after a step)
+  std::vector<int> high;        // the DAC at the high level from that edge
+  uint32_t seen = r.h.due.fw().samples();
   for (int j = 0; j < 3000; ++j) {
     r.h.step();
-    bit.push_back(r.h.due.fw().by_ut() > mid ? 1 : 0);
+    if (r.h.due.fw().samples() != seen) {
+      seen = r.h.due.fw().samples();
+      log.record(r.h.due.fw().last_sample());
+    }
+    edge_ms.push_back(static_cast<double>(r.now_us()) * 1e-3);
     high.push_back(r.h.due.v_out() > 1.5 ? 1 : 0);
   }
-  // The DAC after tick m carries the code computed in tick m-1 from the bit
-  // pushed k pushes before: bit[m - 1 - k]. Allow one tick either way.
-  int checked = 0, exact = 0, transitions = 0;
-  for (int m = k + 3; m < 3000; ++m) {
-    const int e = bit[m - 1 - k];
-    exact += high[m] == e;
-    const bool ok = high[m] == e || high[m] == bit[m - k] || high[m] == bit[m - 2 - k];
-    ASSERT_TRUE(ok) << "tick " << m;
+  ASSERT_GE(log.t_ms.size(), 1400u);  // ~500 Hz
+  int checked = 0, exact = 0, transitions = 0, ref_transitions = 0, prev_ref = -1;
+  for (int m = k + 10; m < 3000; ++m) {
+    const double tq = edge_ms[m] - k;
+    const int ref = log.at(tq) >= mid ? 1 : 0;
+    ref_transitions += prev_ref >= 0 && ref != prev_ref;
+    prev_ref = ref;
+    exact += high[m] == ref;
+    if (high[m] != ref) {
+      double lo = log.at(tq - 1.0), hi = lo;
+      for (double d = -0.75; d <= 1.0; d += 0.25) {
+        const double w = log.at(tq + d);
+        lo = std::min(lo, w);
+        hi = std::max(hi, w);
+      }
+      ASSERT_TRUE(lo < mid && hi >= mid) << "edge " << m << ": no reference crossing within one tick";
+    }
     transitions += high[m] != high[m - 1];
     ++checked;
   }
   EXPECT_GE(transitions, 4);  // ~2 per turn over ~2.7 turns (plus any chatter near the midpoint)
-  printf("[figures] delay k=250 @1 Hz: %d ticks checked, %d exact, rest within one tick, %d transitions\n",
-         checked, exact, transitions);
+  printf("[figures] delay k=250 @1 Hz, 2 deg noise: %d edges checked, %d exact, rest within one tick of a "
+         "crossing; %d output / %d reference transitions\n",
+         checked, exact, transitions, ref_transitions);
 }
 
-// Against the true field: with a clean signal, the DAC's transitions follow
-// Eq. 13 on the true By(t - k Ts) late by only the sensor pipeline (the
-// conversion and the 2-tick sample period), a few ms.
-TEST(SystemPhase, DelayTransitionsFollowTheTrueFieldWithinThePipelineDelay) {
+// Against the true field, noise-free: every DAC transition lies within one
+// tick of Eq. 13 on the continuous By(t - k Ts) (at the calibrated midpoint),
+// although each sample reaches the firmware 1-3 ms after its moment.
+TEST(SystemPhase, DelayTransitionsFollowTheTrueFieldWithinOneTick) {
   Rig r(1.0, 0.0);
   r.calibrate();
+  const float mid = r.h.due.fw().config().cal.offset_y_ut;
   ASSERT_EQ("ok delay samples=250 amplitude_v=3", r.h.request("delay samples=250"));
   r.h.step(400);
-  const double cy = r.src.cy_ut;
-  bool was = r.h.due.v_out() > 1.5;
-  int n = 0;
-  double worst_ms = 0.0;
-  for (int j = 0; j < 3000; ++j) {
+  std::vector<int> high, ref;
+  for (int j = 0; j < 4000; ++j) {
     r.h.step();
-    const bool hi = r.h.due.v_out() > 1.5;
-    if (hi != was) {
-      // The true Eq. 13 transition: By(t - 250 ms) crosses cy, i.e. sin(theta(t - 0.25 s)) crosses 0.
-      // Search back from now for the latest true crossing time.
-      const uint64_t t = r.now_us();
-      double lag_ms = -1.0;
-      for (int back = 0; back < 20; ++back) {
-        const uint64_t tc = t - static_cast<uint64_t>(back) * 1000u - 250000u;
-        const uint64_t tp = tc - 1000u;
-        float b_now[3], b_prev[3];
-        r.src.field_at(tc, b_now);
-        r.src.field_at(tp, b_prev);
-        if ((b_now[1] > cy) != (b_prev[1] > cy)) {
-          lag_ms = back;
-          break;
-        }
-      }
-      ASSERT_GE(lag_ms, 0.0) << "a DAC transition with no true Eq. 13 transition in the last 20 ms";
-      if (lag_ms > worst_ms) worst_ms = lag_ms;
-      ++n;
-    }
-    was = hi;
+    high.push_back(r.h.due.v_out() > 1.5 ? 1 : 0);
+    float b[3];
+    r.src.field_at(r.now_us() - 250000u, b);
+    ref.push_back(b[1] >= mid ? 1 : 0);
   }
-  EXPECT_GE(n, 5);
-  EXPECT_LE(worst_ms, 5.0);
-  printf("[figures] delay vs true field: %d transitions, latest %.0f ms after Eq. 13 on the true field\n", n,
-         worst_ms);
+  std::vector<int> eo, er;
+  for (int j = 1; j < 3990; ++j) {
+    if (high[j] != high[j - 1]) eo.push_back(j);
+    if (ref[j] != ref[j - 1]) er.push_back(j);
+  }
+  ASSERT_GE(er.size(), 7u);
+  ASSERT_EQ(er.size(), eo.size());
+  int worst = 0, hist[3] = {0, 0, 0}, sum = 0;
+  for (size_t i = 0; i < er.size(); ++i) {
+    const int e = eo[i] - er[i];
+    sum += e;
+    EXPECT_LE(abs(e), 1) << "reference edge at tick " << er[i] << (ref[er[i]] ? " (rising)" : " (falling)");
+    worst = std::max(worst, abs(e));
+    if (abs(e) <= 1) ++hist[e + 1];
+  }
+  // Nor systematically late: the held latest sample alone makes every edge +1 here.
+  EXPECT_LE(abs(sum), static_cast<int>(er.size()) / 2) << "sum of edge errors " << sum;
+  printf("[figures] delay vs true field: %zu transitions, error -1/0/+1 tick: %d/%d/%d, worst %d tick(s)\n",
+         er.size(), hist[0], hist[1], hist[2], worst);
 }
 
 }  // namespace
