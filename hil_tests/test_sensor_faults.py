@@ -43,10 +43,15 @@ def _frames_until(it: object, last_tick: int) -> list[TelemetryFrame]:
     return out
 
 
-@pytest.mark.bench_only("sensor-nak")
-@pytest.mark.parametrize("fault", list(CASES))
+def _manual_step(fault: str) -> str:
+    return "stuck-bus" if fault == "stuck_bus" else "sensor-nak"
+
+
+@pytest.mark.parametrize(
+    "fault", [pytest.param(f, marks=pytest.mark.bench_only(_manual_step(f))) for f in CASES]
+)
 def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) -> None:
-    bench = dut.require_bench("stuck-bus" if fault == "stuck_bus" else "sensor-nak")
+    bench = dut.require_bench(_manual_step(fault))
     bit, deadline = CASES[fault]
     dut.rig.off()
     zero_code = dut.rig.status().dac_code
