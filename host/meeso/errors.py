@@ -33,7 +33,10 @@ class ConnectionProblem(MeesoError):  # noqa: N818 - a category, not one error
 
 class NoBoardError(ConnectionProblem):
     def __init__(self, detail: str = "") -> None:
-        msg = "no Arduino Due found (looked for USB 2341:003E/003D); plug it in or pass --port"
+        msg = (
+            "no Arduino Due found (looked for USB 2341:003E/003D); plug it in or pass --port "
+            "(no board at hand? `meeso bench` starts the virtual bench)"
+        )
         if detail:
             msg += f" ({detail})"
         super().__init__(msg)

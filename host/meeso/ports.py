@@ -8,7 +8,10 @@ Nothing here opens a port.
 
 from __future__ import annotations
 
+import os
+import tempfile
 from dataclasses import asdict, dataclass
+from pathlib import Path
 from typing import Any
 
 from serial.tools import list_ports as _serial_ports
@@ -68,12 +71,38 @@ def list_ports() -> list[DuePort]:
     return found
 
 
-def resolve_port(port: str = "auto") -> str:
-    """`auto` -> the one Due's native port (or its programming port); else `port` unchanged."""
+def bench_link_path() -> Path:
+    """Where `meeso bench` publishes its pty, so `--port auto` finds it."""
+    base = os.environ.get("XDG_RUNTIME_DIR") or tempfile.gettempdir()
+    return Path(base) / f"meeso-bench-{os.getuid()}"
+
+
+def running_bench() -> str | None:
+    """The published virtual bench's port, if its process is still alive.
+
+    Both checks matter: a bench that died leaves a link to a pty number the
+    system may since have given to someone's terminal."""
+    link = bench_link_path()
+    pid_file = link.with_suffix(".pid")
+    try:
+        pid = int(pid_file.read_text().strip())
+        os.kill(pid, 0)
+        target = os.readlink(link)
+    except (OSError, ValueError):
+        return None
+    return str(link) if Path(target).exists() else None
+
+
+def resolve_port(port: str = "auto", *, allow_bench: bool = True) -> str:
+    """`auto` -> the one Due's native port (or its programming port), else a running
+    virtual bench (unless allow_bench is False); any other `port` unchanged."""
     if port != "auto":
         return port
     found = list_ports()
     if not found:
+        bench = running_bench() if allow_bench else None
+        if bench is not None:
+            return bench
         raise NoBoardError()
     native = [p for p in found if p.kind == "native"]
     programming = [p for p in found if p.kind == "programming"]

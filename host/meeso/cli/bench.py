@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from pathlib import Path
 from types import ModuleType
@@ -32,21 +33,31 @@ def _sim(module: str) -> ModuleType:
 def cmd_bench(args: argparse.Namespace) -> int:
     if getattr(args, "bench_cmd", None) == "run":
         return cmd_bench_run(args)
+    from ..ports import bench_link_path
     from ..vbench import run_bench_process
 
+    published = args.link is None  # the default link is the one `--port auto` looks for
+    link = bench_link_path() if published else Path(args.link)
+    pid_file = link.with_suffix(".pid")
     print(
-        "virtual bench: native firmware in real time; Ctrl-C stops it. Connect with "
-        "`meeso info --port <path>`.",
+        f"virtual bench: native firmware in real time; Ctrl-C stops it. Other meeso commands "
+        f"find it with the default --port auto (no board attached), or --port {link}.",
         file=sys.stderr,
     )
-    return run_bench_process(
-        args.source,
-        args.seed,
-        args.link,
-        args.control,
-        calibrated=args.calibrated,
-        json_out=args.json,
-    )
+    if published:
+        pid_file.write_text(f"{os.getpid()}\n")
+    try:
+        return run_bench_process(
+            args.source,
+            args.seed,
+            str(link),
+            args.control,
+            calibrated=args.calibrated,
+            json_out=args.json,
+        )
+    finally:
+        if published:
+            pid_file.unlink(missing_ok=True)
 
 
 def cmd_bench_run(args: argparse.Namespace) -> int:
@@ -105,7 +116,7 @@ def cmd_flash(args: argparse.Namespace) -> int:
     from ..flash import DEFAULT_FQBN, flash
     from ..ports import resolve_port
 
-    port = resolve_port(args.port)
+    port = resolve_port(args.port, allow_bench=False)  # never "flash" the virtual bench
     cmd = flash(
         port,
         fqbn=args.fqbn or DEFAULT_FQBN,
@@ -126,7 +137,11 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "pseudo-terminal, prints port=<path>, and runs until Ctrl-C. Every meeso command "
         "works against it with --port <path>.",
     )
-    p.add_argument("--link", metavar="PATH", help="also publish the pty as this stable symlink")
+    p.add_argument(
+        "--link",
+        metavar="PATH",
+        help="publish the pty as this symlink (default: the per-user path --port auto checks)",
+    )
     p.add_argument(
         "--control",
         metavar="SOCKET",

@@ -44,9 +44,14 @@ def connect(
     if getattr(args, "trace", None):
         # lives as long as the process: a CLI command is one connection
         trace = open(args.trace, "a", encoding="ascii")  # noqa: SIM115
-    return _connect(
-        args.port, timeout_s=args.timeout, reapply=reapply, on_reset=on_reset, trace=trace
-    )
+    port = args.port
+    if port == "auto":
+        from ..ports import bench_link_path, resolve_port
+
+        port = resolve_port("auto")
+        if port == str(bench_link_path()):
+            print(f"note: no Due attached; using the virtual bench at {port}", file=sys.stderr)
+    return _connect(port, timeout_s=args.timeout, reapply=reapply, on_reset=on_reset, trace=trace)
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:
