@@ -274,7 +274,7 @@ TEST(VoltageLaws, DelayEdgesWithinOneTickOfEq13OnTheTrueField) {
   };
   const Case cases[] = {{1.0, 250, 437, 2000, 0.4},  {1.0, 250, 1999, 2000, 0.0}, {0.8, 100, 61, 2000, 2.1},
                         {3.0, 250, 900, 2100, 1.0},  {1.0, 2000, 10, 1900, 5.5},  {2.0, 10, 1500, 2000, 0.7}};
-  int worst = 0, edges = 0;
+  int worst = 0, edges = 0, hist[3] = {0, 0, 0};
   for (const Case& cs : cases) {
     Config c = base_config(Mode::kDelay);
     c.law.delay_samples = cs.k;
@@ -300,11 +300,13 @@ TEST(VoltageLaws, DelayEdgesWithinOneTickOfEq13OnTheTrueField) {
       const int e = eo[j] - er[j];
       EXPECT_LE(std::abs(e), 1) << "f " << cs.f_hz << " k " << cs.k << " reference edge at tick " << er[j];
       worst = std::max(worst, std::abs(e));
+      if (std::abs(e) <= 1) ++hist[e + 1];
       ++edges;
     }
   }
-  printf("[figures] delay edges vs Eq. 13 on the true field (500 Hz, 1-3 ms delivery): %d edges, worst %d tick(s)\n",
-         edges, worst);
+  printf("[figures] delay edges vs Eq. 13 on the true field (500 Hz, 1-3 ms delivery): %d edges, "
+         "error -1/0/+1 tick: %d/%d/%d, worst %d tick(s)\n",
+         edges, hist[0], hist[1], hist[2], worst);
 }
 
 // A gap longer than a few sample periods is not interpolated across: the new

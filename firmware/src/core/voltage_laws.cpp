@@ -85,26 +85,32 @@ uint32_t VoltageLaws::phase_bam_(float deg, uint32_t* key, uint32_t* bam) {
 void VoltageLaws::delay_sample_(const Config& cfg, const LawInputs& in, float mid) {
   const uint8_t axis = cfg.law.delay_axis;
   const bool ok_prev = have_prev_ && prev_axis_ == axis;
-  const float v1 = prev_field_ut_ - mid;
+  const float f1 = prev_field_ut_;
   const uint32_t t1 = prev_t_us_;
   have_prev_ = true;
   prev_axis_ = axis;
   prev_field_ut_ = in.axis_field_ut;
   prev_t_us_ = in.sample_t_us;
   if (!ok_prev) return;  // first sample, or another axis: nothing to place between
-  const float v2 = in.axis_field_ut - mid;
-  const bool b2 = v2 >= 0.0f;
-  if ((v1 >= 0.0f) == b2) return;
+  // Compares first: most samples cross nothing, and a soft-float subtract
+  // costs more than a compare.
+  const bool b2 = in.axis_field_ut >= mid;
+  if ((f1 >= mid) == b2) return;
   // Unsigned differences of the 32-bit clock are right across its wrap.
   const uint32_t dt_us = in.sample_t_us - t1;
+  // At most 3 * (134070 + 1000) us (OSR 3, DIG_FILT 7) < 2^19.
   const uint32_t gap_us =
       kGapPeriods * (mlx::sm_time_us(cfg.sensor.osr, cfg.sensor.dig_filt, 0, mlx::kAxisXY) + kTickUs);
   uint32_t tc_us = in.sample_t_us;
   if (dt_us <= gap_us) {
     // Linear interpolation; the signs differ, so v1 - v2 != 0 and the
-    // fraction lies in [0, 1]. One float divide per crossing.
-    const float frac = v1 / (v1 - v2);
-    tc_us = t1 + static_cast<uint32_t>(static_cast<float>(dt_us) * frac + 0.5f);
+    // fraction lies in [0, 1]. One float divide per crossing; the fraction
+    // in 1/4096 (< 0.5 us at a 2 ms sample period) so the product with
+    // dt (< 2^19) stays a 32-bit integer multiply.
+    const float v1 = f1 - mid;
+    const float frac = v1 / (v1 - (in.axis_field_ut - mid));
+    const uint32_t q = static_cast<uint32_t>(frac * 4096.0f);  // 0..4096
+    tc_us = t1 + ((dt_us * q + 2048u) >> 12);
   }
   // Bit j stands for tick j's time: the ticks at or after tc are this one and
   // the (now - tc) / 1 ms before it. A crossing stamped after now (it cannot
@@ -129,7 +135,7 @@ float VoltageLaws::delay_(const Config& cfg, const LawInputs& in) {
   // sign(b - mid) with sign(0) = +1 (Eq. 12): at the midpoint the bit is
   // high. For finite floats b - mid >= 0 is exactly b >= mid. The held
   // sample is this tick's level unless a fresh one moves the crossing.
-  line_.push(in.axis_field_ut - mid >= 0.0f);
+  line_.push(in.axis_field_ut >= mid);
   if (in.sample_fresh || !have_prev_) delay_sample_(cfg, in, mid);
   // The code goes out at now + 1 tick and Eq. 13 reads b k ticks before
   // that: the bit of tick now + 1 - k, the (k-1)-th before this tick's
