@@ -105,7 +105,7 @@ soak: setup
 	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) -s
 
 demo: setup
-	$(VENV)/bin/meeso sim table1 --trials 5 --out $(BUILD)/demo
+	$(PY) -m meeso.demo --out $(BUILD)/demo --trials 5
 
 # ------------------------------------------------------- real hardware ------
 # These need arduino-cli with the arduino:sam core installed and a board;

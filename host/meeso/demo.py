@@ -1,0 +1,135 @@
+"""`make demo` / `python -m meeso.demo`: the main job of a fresh checkout.
+
+No board attached: the paper's Table 1 on the virtual bench (the native firmware
+in the loop), a figure of it beside the paper's numbers, and the DELAY law's
+1 Hz trace. With a Due attached: identify it and record a few seconds of its
+telemetry in whatever mode it is in. The demo never energises a real IPMC: on a
+rig, choosing a law is the researcher's decision.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import sys
+from pathlib import Path
+from typing import Any
+
+from .ports import list_ports
+
+
+def _say(msg: str) -> None:
+    print(msg, file=sys.stderr, flush=True)
+
+
+def _rig_demo(out_dir: Path) -> list[Path]:
+    from .cli.main import main as cli
+
+    _say("an Arduino Due is attached: identifying it and recording 5 s of telemetry")
+    _say("(the demo leaves the mode as it is; choose a law with `meeso square ...` etc.)")
+    csv_path = out_dir / "rig-telemetry.csv"
+    for argv in (["info"], ["stream", "--duration", "5", "--rate", "200", "--out", str(csv_path)]):
+        code = cli(argv)
+        if code != 0:
+            raise SystemExit(code)
+    cli(["plot", str(csv_path)])
+    return [csv_path, csv_path.with_suffix(".png")]
+
+
+def _table1_figure(table: Any, paper: dict[str, dict[str, tuple[float, float]]], out: Path) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    methods = list(paper)
+    dists = ["20", "40", "60"]
+    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
+    for ax, title, get in (
+        (axes[0], f"simulated ({table.trials} trials, firmware in the loop)", table.row),
+        (axes[1], "paper, experiment (Table 1)", None),
+    ):
+        for i, m in enumerate(methods):
+            means, cis = [], []
+            for d in dists:
+                if get is None:
+                    mean, ci = paper[m][d]
+                else:
+                    st = get(m, d)
+                    mean, ci = st["mean"] or 0.0, st["ci95"] or 0.0
+                means.append(mean)
+                cis.append(ci)
+            xs = [j + (i - 1) * 0.27 for j in range(len(dists))]
+            ax.bar(xs, means, width=0.25, yerr=cis, capsize=3, label=m)
+        ax.set_xticks(range(len(dists)), [f"{d} mm" for d in dists])
+        ax.set_title(title, fontsize=10)
+    axes[0].set_ylabel("time to reach distance (s), mean ± 95% CI")
+    axes[0].legend()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def _trace_figure(trace_csv: Path, out: Path, window_s: float = 3.0) -> Path:
+    import math
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    cols: dict[str, list[float]] = {}
+    with trace_csv.open() as f:
+        for row in csv.DictReader(f):
+            for k, v in row.items():
+                cols.setdefault(k, []).append(float(v))
+    t = cols["t_s"]
+    n = sum(1 for x in t if x <= window_s)
+    # Eq. 11 with phi = 3pi/2 on the true magnet angle: what the DELAY law should equal at 1 Hz
+    ref = [3.0 if math.sin(a + 1.5 * math.pi) >= 0 else 0.0 for a in cols["magnet_angle_rad"]]
+    fig, axes = plt.subplots(3, 1, figsize=(9, 7), constrained_layout=True)
+    axes[0].plot(t[:n], cols["by_ut"][:n], lw=0.8, label="by_ut (true field at the sensor)")
+    axes[0].set_ylabel("uT")
+    axes[0].legend(loc="upper right")
+    axes[1].plot(t[:n], cols["v_act_v"][:n], lw=1.0, label="v_act_v (firmware DELAY law, k=250)")
+    axes[1].plot(t[:n], ref[:n], lw=0.8, ls="--", label="Eq. 11, phi = 3pi/2")
+    axes[1].set_ylabel("V")
+    axes[1].legend(loc="upper right")
+    axes[2].plot(t, cols["robot_x_mm"], lw=0.8)
+    axes[2].set_ylabel("robot_x_mm")
+    axes[2].set_xlabel("t_s")
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+    return out
+
+
+def _bench_demo(out_dir: Path, trials: int) -> list[Path]:
+    from meeso_sim.experiments import PAPER_TABLE1, table1
+    from meeso_sim.scenario import run_scenario
+
+    _say(f"no Arduino Due attached: the paper's Table 1 on the virtual bench, {trials} trials")
+    table = table1(trials=trials, out_dir=out_dir, progress=True)
+    print(table.format())
+    fig1 = _table1_figure(table, PAPER_TABLE1, out_dir / "table1.png")
+    scenario = Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "delay_law_1hz.json"
+    _say(f"running {scenario.name}: the DELAY law at 1 Hz with the firmware in the loop")
+    trace = run_scenario(scenario, out_dir / "delay_law_1hz", progress=True)
+    fig2 = _trace_figure(trace, out_dir / "delay_law_1hz.png")
+    return [out_dir / "table1.txt", out_dir / "table1.json", fig1, trace, fig2]
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(prog="python -m meeso.demo", description=__doc__)
+    ap.add_argument("--out", type=Path, default=Path("build/demo"), help="output folder")
+    ap.add_argument("--trials", type=int, default=5, help="trials per method (virtual bench)")
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    written = _rig_demo(args.out) if list_ports() else _bench_demo(args.out, args.trials)
+    print("\nwritten:")
+    for p in written:
+        print(f"  {p}")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
