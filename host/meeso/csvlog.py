@@ -12,23 +12,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from .protocol import TelemetryFrame
+from .protocol import TELEMETRY_FIELDS, TelemetryFrame
 from .rig import Identity, ParamInfo
 
+# The device's telemetry fields, host time in front, and the DAC code turned
+# into volts (v_out_v) right after it.
+_AFTER_CODE = TELEMETRY_FIELDS.index("dac_code") + 1
 COLUMNS = (
     "host_t_s",
-    "seq",
-    "tick",
-    "bx_ut",
-    "by_ut",
-    "theta_rad",
-    "freq_hz",
-    "lock",
-    "v_cmd_v",
-    "dac_code",
+    *TELEMETRY_FIELDS[:_AFTER_CODE],
     "v_out_v",
-    "faults",
-    "tick_us",
+    *TELEMETRY_FIELDS[_AFTER_CODE:],
 )
 
 
