@@ -47,8 +47,8 @@ const Event kDcSteps[] = {
     {900, EventKind::kCommand, "dc -1.25", 0.0f, 0},
     {1300, EventKind::kCommand, "set out.limit_v 1", 0.0f, 0},
     {1700, EventKind::kCommand, "dc 2", 0.0f, 0},  // clamped by out.limit_v
-    {2100, EventKind::kCommand, "set out.cal_volts_a -3.2", 0.0f, 0},
-    {2500, EventKind::kCommand, "set out.cal_code_b 0", 0.0f, 0},  // degenerate: refused
+    {2100, EventKind::kCommand, "outcal 0 -3.2 4095 3", 0.0f, 0},
+    {2500, EventKind::kCommand, "outcal 0 -3.2 0 3", 0.0f, 0},  // degenerate: refused
     {2900, EventKind::kCommand, "set out.limit_v 3", 0.0f, 0},
     {3300, EventKind::kCommand, "dc 3", 0.0f, 0},
     {3700, EventKind::kCommand, "off", 0.0f, 0},

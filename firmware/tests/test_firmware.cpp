@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <math.h>
+#include <string.h>
 
 #include <string>
 
@@ -118,6 +119,9 @@ TEST(Firmware, RejectedCommandsChangeNeitherConfigNorDacCodes) {
       "delay samples=2001 amplitude_v=1",
       "set sensor.dig_filt 0",
       "set sensor.osr 9",
+      "outcal 0 -3 0 3",
+      "outcal 0 -3 4095 30",
+      "outcal 0 1 4095 2",
       "set out.cal_code_b 0",
       "set out.cal_volts_b -3",
       "set out.limit_v 4",
@@ -421,7 +425,10 @@ TEST(Firmware, RandomConfigurationCommandsNeverExceedThreeVolts) {
     std::string line;
     const size_t kind = rng.below(6);
     if (kind < 3) {
-      const meeso::ParamDesc& d = *meeso::param_at(rng.below(meeso::param_count()));
+      const meeso::ParamDesc* pd = meeso::param_at(rng.below(meeso::param_count()));
+      // Another sensor address NAKs for the rest of the run: 0 V, nothing left to test.
+      if (strcmp(pd->name, "sensor.address") == 0) pd = meeso::param_at(0);
+      const meeso::ParamDesc& d = *pd;
       const double span = static_cast<double>(d.max) - static_cast<double>(d.min);
       double v = rng.uniform(d.min - 0.2 * span - 1.0, d.max + 0.2 * span + 1.0);
       char buf[48];
@@ -438,8 +445,15 @@ TEST(Firmware, RandomConfigurationCommandsNeverExceedThreeVolts) {
       line = buf;
     } else if (kind == 4) {
       // Steep, inverted or offset output calibrations: the clamp must hold for all.
+      // Point A low, point B high, swapped half the time (inverted stage); the
+      // volts range wide enough that some miss 0 V and are refused.
       char buf[96];
-      snprintf(buf, sizeof buf, "set out.cal_volts_%c %.3f", rng.below(2) ? 'a' : 'b', rng.uniform(-20, 20));
+      const bool inverted = rng.below(2) != 0;
+      const unsigned lo = static_cast<unsigned>(rng.below(1500));
+      const unsigned hi = 2595u + static_cast<unsigned>(rng.below(1501));
+      const double v_lo = rng.uniform(-20, 1);
+      const double v_hi = rng.uniform(-1, 20);
+      snprintf(buf, sizeof buf, "outcal %u %.3f %u %.3f", lo, inverted ? v_hi : v_lo, hi, inverted ? v_lo : v_hi);
       line = buf;
     } else {
       char buf[64];

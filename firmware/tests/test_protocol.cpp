@@ -179,11 +179,76 @@ TEST(Protocol, CrossFieldRejections) {
   FakeTarget t;
   const Config before = t.cfg;
   EXPECT_TRUE(starts(run(t, "set sensor.dig_filt 1"), "err 3 E_RANGE sensor.osr=0 sensor.dig_filt=1 "));
-  EXPECT_TRUE(starts(run(t, "set out.cal_code_b 0"), "err 3 E_RANGE out.cal_code_a=0 out.cal_code_b=0 "));
+  EXPECT_TRUE(starts(run(t, "outcal 0 -3 0 3"),
+                     "err 3 E_RANGE out.cal_code_a=0 out.cal_volts_a=-3 out.cal_code_b=0 out.cal_volts_b=3 "));
   EXPECT_EQ(0, memcmp(&before, &t.cfg, sizeof before));
   // The same pair becomes legal through another order of edits.
   EXPECT_EQ("ok set sensor.osr=1", run(t, "set sensor.osr 1"));
   EXPECT_EQ("ok set sensor.dig_filt=1", run(t, "set sensor.dig_filt 1"));
+}
+
+TEST(Protocol, OutputCalibrationIsReadOnlyToSet) {
+  FakeTarget t;
+  const Config before = t.cfg;
+  for (const char* line : {"set out.cal_code_a 100", "set out.cal_volts_a -2.9", "set out.cal_code_b 4000",
+                           "set out.cal_volts_b 2.95"}) {
+    const std::string r = run(t, line);
+    EXPECT_TRUE(starts(r, "err 8 E_READONLY out.cal_")) << r;
+    EXPECT_NE(std::string::npos, r.find("outcal <code_a> <volts_a> <code_b> <volts_b>")) << r;
+  }
+  EXPECT_EQ(0, t.posts);
+  EXPECT_EQ(0, memcmp(&before, &t.cfg, sizeof before));
+  EXPECT_EQ("ok get out.cal_volts_a=-3", run(t, "get out.cal_volts_a"));
+  EXPECT_EQ("ok param index=21 name=out.cal_volts_a type=f unit=V min=-20 max=20 value=-3", run(t, "param 21"));
+  // Other parameters in the same group stay writable.
+  EXPECT_EQ("ok set out.limit_v=2.5", run(t, "set out.limit_v 2.5"));
+}
+
+TEST(Protocol, OutcalAppliesAllFourInOneChange) {
+  FakeTarget t;
+  EXPECT_EQ("@7 ok outcal cal_code_a=100 cal_volts_a=-2.9 cal_code_b=4000 cal_volts_b=2.95",
+            run(t, "@7 outcal 100 -2.9 4000 2.95"));
+  EXPECT_EQ(1, t.posts);  // one mailbox change, never a half-written calibration
+  EXPECT_EQ(100, t.cfg.out.cal_code_a);
+  EXPECT_EQ(-2.9f, t.cfg.out.cal_volts_a);
+  EXPECT_EQ(4000, t.cfg.out.cal_code_b);
+  EXPECT_EQ(2.95f, t.cfg.out.cal_volts_b);
+  EXPECT_EQ("ok get out.cal_code_b=4000", run(t, "get out.cal_code_b"));
+  // Hex codes as for any integer parameter; an inverted stage is a valid calibration.
+  EXPECT_EQ("ok outcal cal_code_a=16 cal_volts_a=3 cal_code_b=4095 cal_volts_b=-3", run(t, "outcal 0x10 3 4095 -3"));
+  EXPECT_EQ(2, t.posts);
+}
+
+TEST(Protocol, OutcalRejectionsChangeNothing) {
+  FakeTarget t;
+  const Config before = t.cfg;
+  struct {
+    const char* line;
+    const char* reply_start;
+  } cases[] = {
+      {"outcal", "err 2 E_ARG usage: outcal <code_a> <volts_a> <code_b> <volts_b>"},
+      {"outcal 0 -3 4095", "err 2 E_ARG usage: outcal "},
+      {"outcal 0 -3 4095 3 1", "err 2 E_ARG usage: outcal "},
+      {"outcal 4096 -3 4095 3", "err 3 E_RANGE out.cal_code_a=4096 allowed [0,4095]"},
+      {"outcal 0 -3 4095 21", "err 3 E_RANGE out.cal_volts_b=21 allowed [-20,20]"},
+      {"outcal 0 -20.5 4095 3", "err 3 E_RANGE out.cal_volts_a=-20.5 allowed [-20,20]"},
+      {"outcal 0.5 -3 4095 3", "err 2 E_ARG out.cal_code_a=0.5 not an integer"},
+      {"outcal 0 nan 4095 3", "err 2 E_ARG out.cal_volts_a=nan not a number"},
+      {"outcal 100 -3 100 3", "err 3 E_RANGE out.cal_code_a=100 out.cal_volts_a=-3 out.cal_code_b=100 "},
+      // 0 V not reachable in 0..4095 (both points positive, shallow slope)
+      {"outcal 0 1 4095 2", "err 3 E_RANGE out.cal_code_a=0 out.cal_volts_a=1 "},
+      // |slope| 1 V/code: far above 100 mV/code
+      {"outcal 2000 -1 2001 0", "err 3 E_RANGE "},
+  };
+  for (const auto& c : cases) {
+    const std::string r = run(t, c.line);
+    EXPECT_TRUE(starts(r, c.reply_start)) << c.line << " -> " << r;
+  }
+  EXPECT_EQ(0, t.posts);
+  EXPECT_EQ(0, memcmp(&before, &t.cfg, sizeof before));
+  t.pending = true;
+  EXPECT_TRUE(starts(run(t, "outcal 100 -2.9 4000 2.95"), "err 4 E_BUSY "));
+  EXPECT_EQ(0, t.posts);
 }
 
 TEST(Protocol, BusyRefusesChangesButNotReads) {
@@ -237,7 +302,7 @@ TEST(Protocol, StatusClearPingResetHelp) {
   EXPECT_EQ(1, t.resets);
   const std::string h = run(t, "help");
   for (const char* c : {"id", "status", "off", "dc", "sine", "square", "delay", "params", "param", "get", "set",
-                        "stream", "clear", "ping", "reset", "help"}) {
+                        "outcal", "stream", "clear", "ping", "reset", "help"}) {
     EXPECT_NE(std::string::npos, (h + " ").find(std::string(" ") + c + " ")) << c;
   }
   EXPECT_TRUE(starts(run(t, "ping now"), "err 2 E_ARG "));

@@ -57,6 +57,13 @@ const char* const kAxisNames[] = {"x", "y"};
   { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU8, offsetof(Config, field), false }
 #define MEESO_I16(name, unit, lo, hi, field) \
   { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU16, offsetof(Config, field), false }
+// The output calibration is read-only to `set`: a single point written alone
+// moves the 0 V code (a half-written calibration can put volts on the IPMC in
+// OFF). `outcal` writes all four in one change.
+#define MEESO_OUTCAL_F(name, unit, lo, hi, field) \
+  { name, ParamType::kFloat, unit, lo, hi, NULL, 0, ParamStore::kF32, offsetof(Config, field), true }
+#define MEESO_OUTCAL_I16(name, unit, lo, hi, field) \
+  { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU16, offsetof(Config, field), true }
 
 const ParamDesc kParams[] = {
     {"mode", ParamType::kEnum, "-", 0.0f, 4.0f, kModeNames, 5, ParamStore::kMode, offsetof(Config, mode),
@@ -82,10 +89,10 @@ const ParamDesc kParams[] = {
     MEESO_F("cal.w_yx", "1/uT", -1.0f, 1.0f, cal.w_yx),
     MEESO_F("cal.w_yy", "1/uT", -1.0f, 1.0f, cal.w_yy),
     MEESO_F("cal.zero_rad", "rad", -6.2832f, 6.2832f, cal.zero_rad),
-    MEESO_I16("out.cal_code_a", "code", 0.0f, 4095.0f, out.cal_code_a),
-    MEESO_F("out.cal_volts_a", "V", -20.0f, 20.0f, out.cal_volts_a),
-    MEESO_I16("out.cal_code_b", "code", 0.0f, 4095.0f, out.cal_code_b),
-    MEESO_F("out.cal_volts_b", "V", -20.0f, 20.0f, out.cal_volts_b),
+    MEESO_OUTCAL_I16("out.cal_code_a", "code", 0.0f, 4095.0f, out.cal_code_a),
+    MEESO_OUTCAL_F("out.cal_volts_a", "V", -20.0f, 20.0f, out.cal_volts_a),
+    MEESO_OUTCAL_I16("out.cal_code_b", "code", 0.0f, 4095.0f, out.cal_code_b),
+    MEESO_OUTCAL_F("out.cal_volts_b", "V", -20.0f, 20.0f, out.cal_volts_b),
     MEESO_F("out.limit_v", "V", 0.0f, 3.0f, out.limit_v),
     MEESO_I8("sensor.address", "-", 12.0f, 31.0f, sensor.address),
     MEESO_I8("sensor.osr", "-", 0.0f, 3.0f, sensor.osr),
@@ -100,6 +107,8 @@ const ParamDesc kParams[] = {
 #undef MEESO_F
 #undef MEESO_I8
 #undef MEESO_I16
+#undef MEESO_OUTCAL_F
+#undef MEESO_OUTCAL_I16
 
 const size_t kParamCount = sizeof kParams / sizeof kParams[0];
 
@@ -259,6 +268,11 @@ void param_format_allowed(const ParamDesc& d, TextWriter& w) {
 ErrorCode param_set_text(Config* cfg, const ParamDesc& d, const char* text, size_t len,
                          const ParamLimits& lim) {
   if (d.readonly) return ErrorCode::kReadonly;
+  return param_write_text(cfg, d, text, len, lim);
+}
+
+ErrorCode param_write_text(Config* cfg, const ParamDesc& d, const char* text, size_t len,
+                           const ParamLimits& lim) {
   uint8_t* p = field_ptr(cfg, d);
   if (d.type == ParamType::kFloat) {
     float f;

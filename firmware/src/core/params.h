@@ -54,7 +54,7 @@ struct ParamDesc {
   uint8_t enum_count;
   ParamStore store;
   uint16_t offset;  // offsetof(Config, field)
-  bool readonly;
+  bool readonly;  // `set` refuses it (E_READONLY); out.cal_* go through `outcal`
 };
 
 size_t param_count();
@@ -92,6 +92,10 @@ uint32_t tele_rate_for(uint16_t decimation);
 // kReadonly. *cfg is untouched on any error.
 ErrorCode param_set_text(Config* cfg, const ParamDesc& d, const char* text, size_t len,
                          const ParamLimits& lim);
+// The same without the read-only check: for the command that owns read-only
+// parameters (`outcal` writes out.cal_*, all four in one change).
+ErrorCode param_write_text(Config* cfg, const ParamDesc& d, const char* text, size_t len,
+                           const ParamLimits& lim);
 
 // Cross-field rules, checked on the full candidate config.
 enum class ConfigIssue : uint8_t {

@@ -106,16 +106,22 @@ void put_named(TextWriter& w, const Config& cfg, const char* full_name, const ch
   if (i >= 0) put_param(w, cfg, *param_at(static_cast<size_t>(i)), shown_name);
 }
 
+static const char kOutcalUsage[] = "outcal <code_a> <volts_a> <code_b> <volts_b>";
+
+bool is_output_cal(const ParamDesc& d) { return strncmp(d.name, "out.cal_", 8) == 0; }
+
 // Applies "name value" to cand; on failure writes the error and returns false.
+// owner: the command owns the (read-only to `set`) parameter, as outcal owns out.cal_*.
 bool apply_param(Reply& r, Config* cand, const char* name, size_t name_len, const char* val,
-                 size_t val_len, const ParamLimits& lim) {
+                 size_t val_len, const ParamLimits& lim, bool owner = false) {
   const int idx = param_find(name, name_len);
   if (idx < 0) {
     r.err(ErrorCode::kUnknown).put(name, name_len);
     return false;
   }
   const ParamDesc& d = *param_at(static_cast<size_t>(idx));
-  const ErrorCode e = param_set_text(cand, d, val, val_len, lim);
+  const ErrorCode e = owner ? param_write_text(cand, d, val, val_len, lim)
+                            : param_set_text(cand, d, val, val_len, lim);
   if (e == ErrorCode::kOk) return true;
   TextWriter& w = r.err(e);
   w.put(d.name);
@@ -131,6 +137,10 @@ bool apply_param(Reply& r, Config* cand, const char* name, size_t name_len, cons
       break;
     case ErrorCode::kReadonly:
       w.put(" is read-only");
+      if (is_output_cal(d)) {
+        w.put("; write all four points at once: ");
+        w.put(kOutcalUsage);
+      }
       break;
     default:
       break;
@@ -158,8 +168,12 @@ bool check_candidate(Reply& r, const Config& cand) {
       TextWriter& w = r.err(ErrorCode::kRange);
       w.put("out.cal_code_a=");
       w.put_u32(cand.out.cal_code_a);
+      w.put(" out.cal_volts_a=");
+      w.put_float(cand.out.cal_volts_a);
       w.put(" out.cal_code_b=");
       w.put_u32(cand.out.cal_code_b);
+      w.put(" out.cal_volts_b=");
+      w.put_float(cand.out.cal_volts_b);
       w.put(" rejected: codes must differ, |slope| within [0.1,100] mV/code, 0 V reachable");
       return false;
     }
@@ -257,6 +271,31 @@ void cmd_set(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   t.post_change(cand, false);
   const ParamDesc& d = *param_at(static_cast<size_t>(param_find(tok[1].p, tok[1].n)));
   put_param(r.ok("set"), cand, d, d.name);
+}
+
+// All four output-calibration values in one change: the tick never runs on a
+// half-written calibration (whose 0 V code could be volts on a real stage).
+void cmd_outcal(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
+  if (n != 5) {
+    TextWriter& w = r.err(ErrorCode::kArg);
+    w.put("usage: ");
+    w.put(kOutcalUsage);
+    return;
+  }
+  if (refuse_if_busy(r, t)) return;
+  static const char* const kNames[] = {"out.cal_code_a", "out.cal_volts_a", "out.cal_code_b",
+                                       "out.cal_volts_b"};
+  Config cand = t.accepted_config();
+  const ParamLimits lim = limits_for(t);
+  for (size_t i = 0; i < 4; ++i) {
+    if (!apply_param(r, &cand, kNames[i], strlen(kNames[i]), tok[i + 1].p, tok[i + 1].n, lim, true)) {
+      return;
+    }
+  }
+  if (!check_candidate(r, cand)) return;
+  t.post_change(cand, false);
+  TextWriter& w = r.ok("outcal");
+  for (size_t i = 0; i < 4; ++i) put_named(w, cand, kNames[i], kNames[i] + 4);  // "cal_code_a"
 }
 
 void cmd_get(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
@@ -369,7 +408,8 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put(t.port_name());
 }
 
-const char kHelp[] = "id status off dc sine square delay params param get set stream clear ping reset help";
+const char kHelp[] =
+    "id status off dc sine square delay params param get set outcal stream clear ping reset help";
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   const Token& c = tok[0];
@@ -384,6 +424,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
     }
   }
   if (token_is(c, "set")) return cmd_set(r, t, tok, n);
+  if (token_is(c, "outcal")) return cmd_outcal(r, t, tok, n);
   if (token_is(c, "get")) return cmd_get(r, t, tok, n);
   if (token_is(c, "param")) return cmd_param(r, t, tok, n);
   if (token_is(c, "stream")) return cmd_stream(r, t, tok, n);
