@@ -149,9 +149,21 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         '"fault": "unplug|nak|stuck_bus|stale|wrong_id|sensor_reset", "active": true}, '
         '{"cmd": "reset"}, {"cmd": "state"}',
     )
-    p.add_argument("--source", default="dipole", help="field source: dipole (default) or sim")
+    p.add_argument(
+        "--source",
+        default="sim",
+        help="field source: sim (default: the simulator's magnet and sensor geometry) or dipole "
+        "(a bare analytic dipole)",
+    )
     p.add_argument("--seed", type=int, default=1, help="emulator noise and boot-id seed")
-    p.add_argument("--calibrated", action="store_true", help=CALIBRATED_HELP)
+    p.set_defaults(calibrated=True)
+    p.add_argument("--calibrated", action="store_true", help=CALIBRATED_HELP + " (the default)")
+    p.add_argument(
+        "--uncalibrated",
+        dest="calibrated",
+        action="store_false",
+        help="start from the firmware's default cal.* (to practise `meeso calibrate sensor`)",
+    )
     p.set_defaults(func=cmd_bench)
     bsub = p.add_subparsers(dest="bench_cmd", metavar="{run}")
     r = bsub.add_parser(
