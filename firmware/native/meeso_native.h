@@ -16,7 +16,7 @@
 extern "C" {
 #endif
 
-#define MEESO_NATIVE_ABI_VERSION 1u
+#define MEESO_NATIVE_ABI_VERSION 2u
 
 typedef struct meeso_native meeso_native;
 
@@ -46,6 +46,7 @@ typedef struct {
   float v_cmd_v;           /* commanded volts for the next edge */
   uint16_t dac_code;       /* code on DAC0 since the last edge */
   float bx_ut, by_ut;      /* latest sensor reading */
+  int32_t amp_enabled;     /* the amplifier-enable line as the board last drove it: 1 on, 0 off */
 } meeso_native_state;
 
 uint32_t meeso_native_abi_version(void);
@@ -85,8 +86,14 @@ float meeso_native_v_cmd(const meeso_native* fw);
 /* Volts the firmware's output calibration says dac_code produces. */
 float meeso_native_v_out(const meeso_native* fw);
 
-/* Host -> device bytes; returns how many the device's RX buffer accepted. */
+/* Host -> device bytes; returns how many the device's RX buffer accepted.
+ * Every byte is offered: one that does not fit is lost and counted in
+ * rx_drops, as a UART byte arriving at a full buffer. */
 size_t meeso_native_rx_write(meeso_native* fw, const uint8_t* data, size_t n);
+/* Bytes the device's RX buffer takes now. The native USB port is flow
+ * controlled (the host's writes wait), so a host modelling it writes no more
+ * than this and nothing is dropped. */
+size_t meeso_native_rx_space(const meeso_native* fw);
 /* Device -> host bytes; returns how many were copied. */
 size_t meeso_native_tx_read(meeso_native* fw, uint8_t* buf, size_t cap);
 /* Link model: bytes per tick the virtual USB link can carry (0 = unlimited,

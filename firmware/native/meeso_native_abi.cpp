@@ -64,6 +64,8 @@ MEESO_API size_t meeso_native_rx_write(meeso_native* fw, const uint8_t* data, si
   return fw->due.rx_write(data, n);
 }
 
+MEESO_API size_t meeso_native_rx_space(const meeso_native* fw) { return fw ? fw->due.rx_space() : 0; }
+
 MEESO_API size_t meeso_native_tx_read(meeso_native* fw, uint8_t* buf, size_t cap) {
   if (!fw || !buf) return 0;
   return fw->due.tx_read(buf, cap);
@@ -96,4 +98,5 @@ MEESO_API void meeso_native_get_state(const meeso_native* fw, meeso_native_state
   out->dac_code = fw->due.dac_code();
   out->bx_ut = f.bx_ut();
   out->by_ut = f.by_ut();
+  out->amp_enabled = fw->due.amp_enabled() ? 1 : 0;
 }

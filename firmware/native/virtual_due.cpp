@@ -50,8 +50,9 @@ void VirtualDue::set_field_ut(float bx_ut, float by_ut, float bz_ut) {
 }
 
 size_t VirtualDue::rx_write(const uint8_t* data, size_t n) {
-  // Every byte is offered, as the USB peripheral would: a refused byte is lost
-  // and counted in rx_drops, the same as on the board.
+  // Every byte is offered, as bytes arriving on a port without flow control: a
+  // refused byte is lost and counted in rx_drops. A host modelling the
+  // flow-controlled USB port offers only rx_space() bytes.
   size_t accepted = 0;
   for (size_t i = 0; i < n; ++i) {
     if (fw_.rx_push(data[i])) ++accepted;

@@ -29,6 +29,9 @@ class VirtualDue {
   void set_field_ut(float bx_ut, float by_ut, float bz_ut);
   size_t rx_write(const uint8_t* data, size_t n);
   size_t tx_read(uint8_t* buf, size_t cap);
+  size_t rx_space() const { return fw_.rx_space(); }
+  // The amplifier-enable line as the firmware drove it through the board.
+  bool amp_enabled() const { return board_.amp_enable(); }
 
   uint16_t dac_code() const { return dac_code_; }  // on DAC0 since the last edge
   float v_out() const { return fw_.v_out_for(dac_code_); }

@@ -30,6 +30,7 @@ struct Api {
   MEESO_FN(meeso_native_v_cmd)
   MEESO_FN(meeso_native_v_out)
   MEESO_FN(meeso_native_rx_write)
+  MEESO_FN(meeso_native_rx_space)
   MEESO_FN(meeso_native_tx_read)
   MEESO_FN(meeso_native_set_link)
   MEESO_FN(meeso_native_inject_fault)
@@ -72,6 +73,7 @@ const Api& api() {
   MEESO_FN(meeso_native_v_cmd)
   MEESO_FN(meeso_native_v_out)
   MEESO_FN(meeso_native_rx_write)
+  MEESO_FN(meeso_native_rx_space)
   MEESO_FN(meeso_native_tx_read)
   MEESO_FN(meeso_native_set_link)
   MEESO_FN(meeso_native_inject_fault)
@@ -213,6 +215,85 @@ TEST_F(NativeAbi, RxOverflowIsCounted) {
   EXPECT_EQ(junk.size() - took, s.rx_drops);
 }
 
+TEST_F(NativeAbi, RxSpaceIsWhatTheBufferTakesAndBeyondItBytesAreDropped) {
+  EXPECT_EQ(256u, api().meeso_native_rx_space(fw));  // Firmware::kRxBufferBytes, empty at boot
+  std::vector<uint8_t> junk(100, 'x');
+  EXPECT_EQ(100u, api().meeso_native_rx_write(fw, junk.data(), junk.size()));
+  EXPECT_EQ(156u, api().meeso_native_rx_space(fw));
+  junk.assign(156, 'y');
+  EXPECT_EQ(156u, api().meeso_native_rx_write(fw, junk.data(), junk.size()));
+  EXPECT_EQ(0u, api().meeso_native_rx_space(fw));
+  meeso_native_state s;
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0u, s.rx_drops) << "writing exactly the space loses nothing";
+  junk.assign(7, 'z');
+  EXPECT_EQ(0u, api().meeso_native_rx_write(fw, junk.data(), junk.size()));
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(7u, s.rx_drops) << "each byte beyond the space is lost and counted";
+  api().meeso_native_service(fw);  // the line reader takes bytes out: room again
+  EXPECT_GT(api().meeso_native_rx_space(fw), 0u);
+}
+
+TEST_F(NativeAbi, AFloodWrittenWithinTheSpaceLosesNothing) {
+  std::string flood;
+  for (int i = 0; i < 400; ++i) flood += "@" + std::to_string(i) + " ping\n";
+  size_t sent = 0;
+  std::string out;
+  for (int pass = 0; pass < 20000 && sent < flood.size(); ++pass) {
+    size_t n = api().meeso_native_rx_space(fw);
+    if (n > flood.size() - sent) n = flood.size() - sent;
+    EXPECT_EQ(n, api().meeso_native_rx_write(fw, reinterpret_cast<const uint8_t*>(flood.data()) + sent, n));
+    sent += n;
+    api().meeso_native_service(fw);
+    out += read_all();
+  }
+  for (int i = 0; i < 400; ++i) {
+    api().meeso_native_service(fw);
+    out += read_all();
+  }
+  ASSERT_EQ(flood.size(), sent);
+  meeso_native_state s;
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0u, s.rx_drops);
+  size_t replies = 0;
+  for (size_t at = out.find(" ok ping "); at != std::string::npos; at = out.find(" ok ping ", at + 1)) ++replies;
+  EXPECT_EQ(400u, replies);
+}
+
+TEST_F(NativeAbi, AmpEnableLineFollowsTheOutput) {
+  meeso_native_state s;
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0, s.amp_enabled) << "off at boot, before the first tick";
+  api().meeso_native_step(fw, 100);
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0, s.amp_enabled) << "off while the mode is OFF";
+  ask("dc 2");
+  api().meeso_native_step(fw, 5);
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(1, s.amp_enabled) << "on in an energised mode";
+  api().meeso_native_inject_fault(fw, MEESO_FAULT_UNPLUG, 1);
+  api().meeso_native_step(fw, 2);
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0, s.amp_enabled) << "off within 2 ticks of a sensor unplug";
+  EXPECT_NE(0u, s.faults_active & 0x1Fu);
+  for (int i = 0; i < 50; ++i) {
+    api().meeso_native_step(fw, 1);
+    api().meeso_native_get_state(fw, &s);
+    ASSERT_EQ(0, s.amp_enabled) << "stays off while the sensor is gone; tick " << i;
+  }
+  api().meeso_native_inject_fault(fw, MEESO_FAULT_UNPLUG, 0);
+  api().meeso_native_step(fw, 300);
+  api().meeso_native_get_state(fw, &s);
+  EXPECT_EQ(0u, s.faults_active);
+  EXPECT_EQ(1, s.amp_enabled) << "back on once the sensor recovered";
+  ask("off");
+  for (int i = 0; i < 50; ++i) {
+    api().meeso_native_step(fw, 1);
+    api().meeso_native_get_state(fw, &s);
+    ASSERT_EQ(0, s.amp_enabled) << "off during OFF; tick " << i;
+  }
+}
+
 TEST_F(NativeAbi, SameSeedSameBytesAndCodes) {
   meeso_native* other = api().meeso_native_create(42);
   ASSERT_NE(nullptr, other);
@@ -246,6 +327,7 @@ TEST_F(NativeAbi, NullHandlesAreHarmless) {
   api().meeso_native_get_state(nullptr, nullptr);
   EXPECT_EQ(0u, api().meeso_native_tx_read(nullptr, nullptr, 10));
   EXPECT_EQ(0u, api().meeso_native_rx_write(nullptr, nullptr, 10));
+  EXPECT_EQ(0u, api().meeso_native_rx_space(nullptr));
   api().meeso_native_destroy(nullptr);
 }
 

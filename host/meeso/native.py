@@ -19,7 +19,7 @@ import numpy.typing as npt
 
 from .errors import MeesoError
 
-ABI_VERSION = 1
+ABI_VERSION = 2  # MEESO_NATIVE_ABI_VERSION of meeso_native.h
 LIB_ENV = "MEESO_NATIVE_LIB"
 _REPO = Path(__file__).resolve().parents[2]
 DEFAULT_LIB = _REPO / "build" / "native" / "libmeeso_native.so"
@@ -57,6 +57,7 @@ class _State(ctypes.Structure):
         ("dac_code", ctypes.c_uint16),
         ("bx_ut", ctypes.c_float),
         ("by_ut", ctypes.c_float),
+        ("amp_enabled", ctypes.c_int32),
     )
 
 
@@ -78,6 +79,7 @@ class NativeState:
     dac_code: int
     bx_ut: float
     by_ut: float
+    amp_enabled: int  # the amplifier-enable line: 1 on, 0 off
 
     @property
     def mode_name(self) -> str:
@@ -129,6 +131,7 @@ def _declare(lib: ctypes.CDLL) -> None:
         "meeso_native_v_cmd": (ctypes.c_float, [p]),
         "meeso_native_v_out": (ctypes.c_float, [p]),
         "meeso_native_rx_write": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
+        "meeso_native_rx_space": (ctypes.c_size_t, [p]),
         "meeso_native_tx_read": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
         "meeso_native_set_link": (None, [p, ctypes.c_uint32, ctypes.c_int]),
         "meeso_native_inject_fault": (None, [p, ctypes.c_int, ctypes.c_int]),
@@ -138,6 +141,24 @@ def _declare(lib: ctypes.CDLL) -> None:
         fn = getattr(lib, name)
         fn.restype = restype
         fn.argtypes = argtypes
+
+
+def check_abi_version(lib: ctypes.CDLL, target: Path) -> None:
+    try:
+        fn = lib.meeso_native_abi_version
+    except AttributeError as exc:
+        raise NativeLibraryError(
+            f"{target} is not a meeso native firmware library (no meeso_native_abi_version)"
+        ) from exc
+    fn.restype = ctypes.c_uint32
+    fn.argtypes = []
+    version = int(fn())
+    if version != ABI_VERSION:
+        raise NativeLibraryError(
+            f"{target} has C ABI version {version}, this host needs {ABI_VERSION} "
+            "(the library and the host come from different versions of meeso); "
+            "rebuild the library with `make native`"
+        )
 
 
 def load_library(path: Path | None = None) -> ctypes.CDLL:
@@ -151,18 +172,15 @@ def load_library(path: Path | None = None) -> ctypes.CDLL:
         raise NativeLibraryError(
             f"cannot load {target}: {exc}; rebuild with `make native`"
         ) from exc
+    # The version first: a library of another ABI may lack symbols, and its
+    # state struct has another layout (reading it would be garbage, not an error).
+    check_abi_version(lib, target)
     try:
         _declare(lib)
     except AttributeError as exc:
         raise NativeLibraryError(
             f"{target} lacks a symbol of meeso_native.h ({exc}); rebuild with `make native`"
         ) from exc
-    version = lib.meeso_native_abi_version()
-    if version != ABI_VERSION:
-        raise NativeLibraryError(
-            f"{target} has C ABI version {version}, this host needs {ABI_VERSION}; "
-            "rebuild with `make native`"
-        )
     _lib, _lib_path = lib, target
     return lib
 
@@ -260,6 +278,15 @@ class NativeFirmware:
         buf = (ctypes.c_uint8 * len(data)).from_buffer_copy(data)
         return int(self._lib.meeso_native_rx_write(self.handle, buf, len(data)))
 
+    def rx_space(self) -> int:
+        """Bytes the device's RX buffer takes now (what a flow-controlled USB port lets through)."""
+        return int(self._lib.meeso_native_rx_space(self.handle))
+
+    def rx_write_fitting(self, data: bytes) -> int:
+        """Host -> device over the flow-controlled USB port: only what fits now is
+        written (the rest waits with the host), so no byte is dropped."""
+        return self.rx_write(data[: self.rx_space()])
+
     def tx_read(self, cap: int = 4096) -> bytes:
         """Device -> host bytes waiting (up to cap)."""
         if cap > len(self._rxbuf):
@@ -293,7 +320,7 @@ class NativeFirmware:
         out = b""
         for _ in range(max_ticks):
             if sent < len(data):
-                sent += self.rx_write(data[sent:])
+                sent += self.rx_write_fitting(data[sent:])
             self.service()
             out += self.tx_read()
             for raw in out.split(b"\n")[:-1]:  # complete lines only

@@ -221,7 +221,10 @@ class VirtualBench:
             self._rx_pending += data
         for _ in range(8):
             if self._rx_pending:
-                took = self.fw.rx_write(self._rx_pending)
+                # The Due's native USB port is flow controlled: bytes that do
+                # not fit wait with the host (here) instead of being offered
+                # and dropped, so rx_drops counts only bytes really lost.
+                took = self.fw.rx_write_fitting(self._rx_pending)
                 self._rx_pending = self._rx_pending[took:]
             self.fw.service()
             if not self._rx_pending:

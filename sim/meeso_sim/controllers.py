@@ -150,7 +150,7 @@ class ProtocolSession:
             sent = 0
             for _ in range(max_ticks):
                 if sent < len(data):
-                    sent += self.fw.rx_write(data[sent:])  # type: ignore[attr-defined]
+                    sent += self.fw.rx_write_fitting(data[sent:])  # type: ignore[attr-defined]
                 self._tick()
                 self._buf += self.fw.tx_read()  # type: ignore[attr-defined]
                 *lines, self._buf = self._buf.split(b"\n")

@@ -49,6 +49,9 @@ class Firmware : private CommandTarget {
   void service();
   // A byte from the host; false when the RX buffer is full (the byte is lost and counted).
   bool rx_push(uint8_t byte);
+  // Bytes rx_push() takes now: a board with a flow-controlled port (native USB
+  // NAKs the host) reads no more than this, so nothing is dropped.
+  uint32_t rx_space() const { return kRxBufferBytes - (rx_head_ - rx_tail_); }
 
   uint16_t next_dac_code() const { return next_code_; }
   float v_cmd_v() const { return v_cmd_v_; }

@@ -171,6 +171,9 @@ void DueBoard::pull_rx(Firmware& fw) {
   while (n < kRxPerPass) {
     int b = -1;
     if (SerialUSB.available() > 0) {
+      // A full RX leaves the bytes in SerialUSB, so the USB peripheral NAKs
+      // the host (flow control): a command flood over USB loses nothing.
+      if (fw.rx_space() == 0) break;
       b = SerialUSB.read();
       port_ = kPortUsb;
     } else if (Serial.available() > 0) {
@@ -179,7 +182,8 @@ void DueBoard::pull_rx(Firmware& fw) {
     }
     if (b < 0) break;
     ++n;
-    // A full RX is counted by the firmware (rx_drops); the byte is lost.
+    // The UART has no flow control: a byte that does not fit is lost either
+    // way, and counted by the firmware (rx_drops).
     (void)fw.rx_push(static_cast<uint8_t>(b));
     if (b == '\n' || b == '\r') break;
   }
