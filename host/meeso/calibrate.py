@@ -10,7 +10,7 @@ from typing import Any
 
 from .ellipse import CalibrationError, RevolutionCounter, check_fit, fit_ellipse, oriented, zero_for
 from .errors import DeviceError, UsageError
-from .rig import Rig
+from .rig import Rig, Value
 
 Progress = Callable[[str], None]
 
@@ -135,7 +135,7 @@ class OutputCalibrationResult:
     volts_a: float
     code_b: int
     volts_b: float
-    applied: dict[str, Any]
+    applied: dict[str, Value]
 
     def as_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -151,7 +151,8 @@ def calibrate_output(
 ) -> OutputCalibrationResult:
     """Two-point DAC -> amplifier calibration. For each point: command `dc V`
     under the present calibration, note the DAC code, take the voltmeter reading
-    (from `measured` or `ask`), then write out.cal_* and leave the output OFF."""
+    (from `measured` or `ask`), then write out.cal_* in one `outcal` and leave the
+    output OFF."""
     if measured is None and ask is None:
         raise UsageError("give the measured volts (--measured V1,V2) or run interactively")
     codes: list[int] = []
@@ -174,23 +175,17 @@ def calibrate_output(
         rig.off()  # the calibration changes under a live output otherwise
     if codes[0] == codes[1]:
         raise CalibrationError("both points gave the same DAC code; the output stage is clamped")
-    names = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
-    target: dict[str, Any] = dict(zip(names, (codes[0], volts[0], codes[1], volts[1]), strict=True))
-    applied: dict[str, Any] = {}
-    last: DeviceError | None = None
-    # One parameter at a time: an order can pass through a degenerate pair the
-    # device refuses; the other order then goes through.
-    for order in (names, names[2:] + names[:2]):
-        try:
-            for name in order:
-                applied[name] = rig.set(name, target[name])
-            break
-        except DeviceError as exc:
-            if exc.name != "E_RANGE":
-                raise
-            last = exc
-    else:
-        raise CalibrationError(f"the device refused the output calibration: {last}")
+    try:
+        # One command for all four: the device never runs on a half-written
+        # calibration (whose 0 V code could be volts on the real stage).
+        applied = rig.output_calibration(codes[0], volts[0], codes[1], volts[1])
+    except DeviceError as exc:
+        if exc.name != "E_RANGE":
+            raise
+        raise CalibrationError(
+            f"the device refused the output calibration: {exc}; check the meter readings "
+            "(both points the same sign, or a slope outside 0.1-100 mV/code?)"
+        ) from exc
     return OutputCalibrationResult(codes[0], volts[0], codes[1], volts[1], applied)
 
 

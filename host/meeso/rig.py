@@ -18,7 +18,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
-from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout
+from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
     E_BUSY,
     PROTO_VERSION,
@@ -34,6 +34,11 @@ log = logging.getLogger(__name__)
 
 ResetCallback = Callable[["Rig", str | None, str], None]
 Value = int | float | str
+
+# The output calibration: read-only to `set` (one point alone moves the 0 V
+# code), written all four at once by `outcal` and remembered as one entry.
+OUTPUT_CAL_NAMES = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
+_OUTCAL_KEY = "outcal"
 
 
 @dataclass(frozen=True)
@@ -94,6 +99,10 @@ def format_value(value: Value | bool) -> str:
         text = f"{value:.8g}"
         return "0" if text == "-0" else text
     return str(value)
+
+
+def _outcal_body(code_a: Value, volts_a: Value, code_b: Value, volts_b: Value) -> str:
+    return "outcal " + " ".join(format_value(v) for v in (code_a, volts_a, code_b, volts_b))
 
 
 class TelemetryStream:
@@ -270,8 +279,16 @@ class Rig:
     def adopt(self, params: list[ParamInfo]) -> None:
         """Take the device's whole present configuration as "set by this host", so a
         reset re-applies all of it (for a long recording that must resume as it was)."""
+        cal = {p.name: p.value for p in params if p.name in OUTPUT_CAL_NAMES}
         for p in params:
             if p.name in ("mode", "tele.rate_hz"):
+                continue
+            if p.name in OUTPUT_CAL_NAMES:
+                # One `outcal` at the place of the first point; never four `set`s.
+                if p.name == OUTPUT_CAL_NAMES[0] and len(cal) == len(OUTPUT_CAL_NAMES):
+                    self._remember(_OUTCAL_KEY, _outcal_body(*(cal[n] for n in OUTPUT_CAL_NAMES)))
+                elif len(cal) != len(OUTPUT_CAL_NAMES):
+                    log.warning("adopt: only %d of the 4 out.cal_* given; not re-applied", len(cal))
                 continue
             self._remember(p.name, f"set {p.name} {p.value}")
         mode = next((p.value for p in params if p.name == "mode"), None)
@@ -436,7 +453,14 @@ class Rig:
         return parse_value(self.request(f"get {name}").text(name))
 
     def set(self, name: str, value: Value | bool) -> Value:
-        """Set one parameter; returns the value the device applied (after quantisation)."""
+        """Set one parameter; returns the value the device applied (after quantisation).
+        The out.cal_* points are written together by `output_calibration`."""
+        if name in OUTPUT_CAL_NAMES:
+            raise UsageError(
+                f"{name} cannot be set alone (a half-written output calibration moves the 0 V "
+                "code); write all four with Rig.output_calibration(code_a, volts_a, code_b, "
+                "volts_b) or `meeso calibrate output`"
+            )
         reply = self.request(f"set {name} {format_value(value)}")
         applied = reply.text(name)
         if name == "mode":
@@ -446,6 +470,18 @@ class Rig:
         else:
             self._remember(name, f"set {name} {applied}")
         return parse_value(applied)
+
+    def output_calibration(
+        self, code_a: int, volts_a: float, code_b: int, volts_b: float
+    ) -> dict[str, Value]:
+        """Write the two-point output calibration (DAC code -> measured volts) in one
+        `outcal` command, so the device never runs on a half-written one. Returns the
+        applied values by parameter name; a reset re-sends them the same way."""
+        body = _outcal_body(int(code_a), float(volts_a), int(code_b), float(volts_b))
+        reply = self.request(body)
+        applied = {name: reply.text(name[len("out.") :]) for name in OUTPUT_CAL_NAMES}
+        self._remember(_OUTCAL_KEY, "outcal " + " ".join(applied[n] for n in OUTPUT_CAL_NAMES))
+        return {name: parse_value(text) for name, text in applied.items()}
 
     def stream(self, rate_hz: float, duration_s: float | None = None) -> TelemetryStream:
         """Telemetry frames at rate_hz (the device may apply less: see `.rate_hz`)."""

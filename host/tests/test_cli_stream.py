@@ -12,6 +12,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import meeso
 from meeso.csvlog import COLUMNS, read_log
 from meeso.vbench import VirtualBench, spawn_bench_process
 
@@ -56,8 +57,11 @@ def test_stream_5s_at_1khz_has_no_gaps(cli: Cli, tmp_path: Path) -> None:
     assert all(len(row) == len(COLUMNS) for row in rows)
 
 
-def test_stream_v_out_uses_the_device_calibration(cli: Cli, tmp_path: Path) -> None:
-    assert cli("set", "out.cal_volts_a", "-2").code == 0  # code 0 -> -2 V, 4095 -> 3 V
+def test_stream_v_out_uses_the_device_calibration(
+    cli: Cli, bench: VirtualBench, tmp_path: Path
+) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.output_calibration(0, -2.0, 4095, 3.0)  # code 0 -> -2 V, 4095 -> 3 V
     assert cli("dc", "1").code == 0
     out = tmp_path / "cal.csv"
     r = cli("stream", "--duration", "0.5", "--rate", "100", "--out", str(out), "-q")

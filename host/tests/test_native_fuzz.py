@@ -24,7 +24,7 @@ VALID = [
     "get mode",
     "set sine.amplitude_v 2.5",
     "set delay.axis x",
-    "set out.cal_code_a 100",
+    "outcal 100 -2.9 4000 2.95",
     "set sensor.osr 1",
     "set cal.w_xx 0.0007",
     "stream 0",
@@ -106,6 +106,8 @@ def random_line(rng: random.Random) -> bytes:
         body = "".join(chr(rng.randint(32, 126)) for _ in range(rng.randint(0, 60))).encode()
     elif kind == 2:
         body = _garble(rng, rng.choice(VALID))
+    elif kind == 3 and rng.randrange(4) == 0:
+        body = ("outcal " + " ".join(rng.choice(VALUES) for _ in range(rng.randint(3, 5)))).encode()
     elif kind == 3:
         body = f"set {rng.choice(NAMES)} {rng.choice(VALUES)}".encode()
     elif kind == 4:
