@@ -33,7 +33,9 @@ BAD: list[tuple[bytes, set[int]]] = [
     (b"set dc.voltage_v nan", {2, 3}),
     (b"set mode banana", {2, 3}),
     (b"set out.limit_v 9", {3}),
-    (b"set out.cal_code_b 0", {3}),  # degenerate: code_a == code_b
+    (b"set out.cal_code_b 4000", {8}),  # read-only: outcal writes all four
+    (b"outcal 0 -3 0 3", {3}),  # degenerate: code_a == code_b
+    (b"outcal 0 -3 4095", {2}),
     (b"set sensor.dig_filt 0", {3}),  # (osr 0, dig_filt 0) is illegal
     (b"set tele.rate_hz -1", {2, 3}),
     (b"param 9999", {2, 3}),
@@ -130,7 +132,7 @@ def test_flood_of_commands_during_telemetry(dut: Dut, n_commands: int) -> None:
         gaps = stream.gaps
     missing = [k for k, r in replies.items() if r is None]
     assert not missing, f"{len(missing)} of {n_commands} commands got no reply"
-    assert all(isinstance(r, ErrorReply) and r.code in (1, 2, 3) for r in replies.values())
+    assert all(isinstance(r, ErrorReply) and r.code in (1, 2, 3, 8) for r in replies.values())
     end = dut.rig.status()
     for a, b in itertools.pairwise(frames):
         assert b.tick - a.tick == b.seq - a.seq, f"ticks missed between frames {a} and {b}"

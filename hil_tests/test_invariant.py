@@ -120,23 +120,15 @@ def actions(*, allow_cal: bool) -> st.SearchStrategy[list[Action]]:
 
 def _start(amp: Amplifier, calibrate: bool) -> Run:
     run = Run(NativeFirmware(seed=11), amp)
-    # Writing a calibration one parameter at a time passes through wrong ones
-    # (with the 4x stage, a half-written out.cal_* moves the "0 V" code to 7.2 V
-    # while the mode is OFF): the amplifier-enable line must cover that; the
-    # native ABI does not report it, so this setup phase is not checked.
-    run.checking = not calibrate
+    # The setup is checked too: `outcal` writes the calibration in one change
+    # (one point at a time, the 4x stage saw the "0 V" code move to 7.2 V in OFF).
     for name, value in BenchModel(1.0).calibration().as_params().items():
         run.send(f"set {name} {value:.8g}")
         run.steps(2)
     if calibrate:
-        for name, value in (
-            ("out.cal_code_a", 0),
-            ("out.cal_volts_a", float(amp.static_volts(0))),
-            ("out.cal_code_b", 4095),
-            ("out.cal_volts_b", float(amp.static_volts(4095))),
-        ):
-            run.send(f"set {name} {value:.8g}")
-            run.steps(2)
+        v0, v1 = float(amp.static_volts(0)), float(amp.static_volts(4095))
+        run.send(f"outcal 0 {v0:.8g} 4095 {v1:.8g}")
+        run.steps(2)
     run.send("stream 1000")
     run.steps(300)  # lock at 1 Hz
     run.checking = True

@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import pytest
 from meeso import TelemetryFrame
+from meeso.vbench import VirtualBench
 
 from .support.dut import Dut
 from .support.faults import inject
@@ -43,6 +44,16 @@ def _frames_until(it: object, last_tick: int) -> list[TelemetryFrame]:
     return out
 
 
+def _amp_line(bench: VirtualBench, last_tick: int) -> list[tuple[int, int]]:
+    """(tick, amp_enabled) as often as the bench lets us look, up to last_tick
+    (the bench runs ticks in small batches, so most ticks are seen)."""
+    seen: list[tuple[int, int]] = []
+    while not seen or seen[-1][0] < last_tick:
+        st = bench.state()
+        seen.append((st.tick, st.amp_enabled))
+    return seen
+
+
 def _manual_step(fault: str) -> str:
     return "stuck-bus" if fault == "stuck_bus" else "sensor-nak"
 
@@ -60,7 +71,9 @@ def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) ->
         it = iter(stream)
         warm = _frames_until(it, dut.device_tick() + 20)
         assert all(abs(f.v_cmd_v - DC_V) < 0.002 for f in warm[-5:]), "not energised"
+        assert bench.state().amp_enabled == 1, "amplifier not enabled while energised"
         first = inject(bench, fault)
+        amp = _amp_line(bench, first + deadline + 20)
         during = _frames_until(it, first + 200)
         t_clear = inject(bench, fault, active=False)
         after = _frames_until(it, t_clear + RECOVERY_TICKS)
@@ -75,6 +88,12 @@ def test_sensor_fault_zero_volts_reported_and_recovered(dut: Dut, fault: str) ->
         f"(ticks after fault, code, volts): {energised[:5]}"
     )
     assert all(f.faults & bit for f in late), f"{fault}: fault bit 0x{bit:x} not reported"
+    amp_late = [(t - first, on) for t, on in amp if t >= first + deadline]
+    assert amp_late, "no look at the amplifier-enable line after the deadline"
+    assert not any(on for _, on in amp_late), (
+        f"{fault}: amplifier still enabled {deadline} ticks after the fault "
+        f"(ticks after fault, amp_enabled): {amp_late[:5]}"
+    )
 
     st_events = []
     while not dut.rig.events.empty():

@@ -99,7 +99,17 @@ def other_line(allow_reset: bool) -> st.SearchStrategy[str]:
     )
 
 
+def outcal_line() -> st.SearchStrategy[str]:
+    """`outcal`, the one command that writes out.cal_* (`set` refuses them)."""
+    return st.tuples(*(number(*PARAMS[n]) for n in OUTPUT_CAL)).map(
+        lambda v: " ".join(["outcal", *v]).rstrip()
+    )
+
+
 def command_line(
     *, exclude_params: tuple[str, ...] = (), allow_reset: bool = True
 ) -> st.SearchStrategy[str]:
-    return st.one_of(mode_line(), mode_line(), set_line(exclude_params), other_line(allow_reset))
+    lines = [mode_line(), mode_line(), set_line(exclude_params), other_line(allow_reset)]
+    if not set(OUTPUT_CAL) & set(exclude_params):
+        lines.append(outcal_line())
+    return st.one_of(*lines)
