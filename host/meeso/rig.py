@@ -4,7 +4,8 @@ Every request carries an `@id` and a CRC; E_BUSY and timeouts are retried with
 a fresh id (all commands are idempotent). The rig remembers the device's boot
 id: a `! boot` banner or an `id` reply with another boot id means the board
 reset, which is counted, reported to a callback, and with `reapply=True`
-answered by re-sending every parameter and mode this host had set, in order.
+answered by re-sending every parameter and mode this host had set, in order
+(the output calibration as one `outcal`, never as single `set`s).
 """
 
 from __future__ import annotations
