@@ -19,6 +19,17 @@ from meeso.native import library_path
 from meeso.vbench import VirtualBench
 
 
+@pytest.fixture(autouse=True)
+def _no_published_bench(
+    monkeypatch: pytest.MonkeyPatch, tmp_path_factory: pytest.TempPathFactory
+) -> None:
+    """A developer's running `meeso bench` must not answer `--port auto` in tests."""
+    from meeso import ports
+
+    link = tmp_path_factory.mktemp("bench-link") / "meeso-bench"
+    monkeypatch.setattr(ports, "bench_link_path", lambda: link)
+
+
 @pytest.fixture(scope="session")
 def native_lib() -> str:
     return str(library_path())  # raises with "build it with `make native`" if absent
