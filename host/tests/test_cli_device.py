@@ -259,3 +259,36 @@ def test_calibrate_zero_refuses_an_uncalibrated_sensor(cli: Cli) -> None:
         still.stop()
     assert r.code == 1
     assert "calibrate sensor" in r.err
+
+
+def test_params_save_and_restore_round_trip(cli: Cli, tmp_path: Path) -> None:
+    """A saved configuration comes back on a freshly booted board, calibration
+    included, but restoring never switches the law on."""
+    for argv in (
+        ("set", "cal.zero_rad", "0.5"),
+        ("set", "phase.latency_ms", "2.5"),
+        ("square", "--amplitude", "2", "--phase", "90"),
+    ):
+        assert cli(*argv).code == 0
+    assert cli("calibrate", "output", "--measured=-2.1,1.9", "-q").code == 0
+    saved = cli("params", "--json")
+    assert saved.code == 0
+    path = tmp_path / "rig.json"
+    path.write_text(saved.out)
+    want = {p["name"]: p["value"] for p in saved.json()["params"]}
+    assert want["mode"] == "off"  # calibrate output leaves the output OFF
+    assert cli("square", "--amplitude", "2").code == 0
+    assert cli("reset").code == 0  # back to firmware defaults, a new boot
+    assert _get(cli, "cal.zero_rad") == 0
+    r = cli("params", "--restore", str(path), "--json")
+    assert r.code == 0, r.err
+    got = {p["name"]: p["value"] for p in cli("params", "--json").json()["params"]}
+    assert got == want
+    assert _get(cli, "out.cal_volts_a") == -2.1 and _get(cli, "square.amplitude_v") == 2
+
+
+def test_params_restore_refuses_a_foreign_file(cli: Cli, tmp_path: Path) -> None:
+    bad = tmp_path / "x.json"
+    bad.write_text('{"params": [{"name": "warp.drive", "value": 9}]}')
+    r = cli("params", "--restore", str(bad))
+    assert r.code == 2 and "warp.drive" in r.err

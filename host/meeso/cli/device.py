@@ -4,12 +4,15 @@ get, set, clear, ping, reset."""
 from __future__ import annotations
 
 import argparse
+import json
 from dataclasses import asdict
+from pathlib import Path
 from typing import Any
 
+from ..errors import UsageError
 from ..ports import list_ports
 from ..protocol import Reply, fault_names
-from ..rig import Rig
+from ..rig import OUTPUT_CAL_NAMES, Rig, Value
 from .common import EXIT_OK, connect, emit
 
 
@@ -108,8 +111,35 @@ def cmd_delay(args: argparse.Namespace) -> int:
     return _run_reply(args, "delay", samples=args.samples, amplitude_v=args.amplitude)
 
 
+def _restore(rig: Rig, path: Path) -> dict[str, Value]:
+    """Re-apply a saved `meeso params --json` file: calibration and settings, never the
+    mode (restoring must not energise the IPMC) nor the telemetry rate."""
+    try:
+        saved = {p["name"]: p["value"] for p in json.loads(path.read_text())["params"]}
+    except (OSError, ValueError, KeyError, TypeError) as exc:
+        raise UsageError(f"{path} is not a `meeso params --json` file ({exc})") from exc
+    table = {p.name: p for p in rig.params()}
+    unknown = sorted(set(saved) - set(table))
+    if unknown:
+        raise UsageError(f"{path} names parameters this firmware lacks: {', '.join(unknown)}")
+    applied: dict[str, Value] = {}
+    if all(n in saved for n in OUTPUT_CAL_NAMES):
+        applied.update(rig.output_calibration(*(saved[n] for n in OUTPUT_CAL_NAMES)))
+    for name, value in saved.items():
+        if name in ("mode", "tele.rate_hz") or name in OUTPUT_CAL_NAMES:
+            continue
+        if table[name].value != value:
+            applied[name] = rig.set(name, value)
+    return applied
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     with connect(args) as rig:
+        if args.restore is not None:
+            applied = _restore(rig, Path(args.restore))
+            lines = [f"{n}={v}" for n, v in applied.items()] or ["nothing differed"]
+            emit(args, {"applied": applied}, "restored:\n  " + "\n  ".join(lines))
+            return EXIT_OK
         table = rig.params()
     if args.json:
         emit(args, {"params": [asdict(p) for p in table]}, "")
@@ -230,7 +260,15 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     p.add_argument("--amplitude", type=float, metavar="V", help="high level, 0..3")
     p.set_defaults(func=cmd_delay)
 
-    p = sub.add_parser("params", parents=[common], help="the parameter table with current values")
+    p = sub.add_parser(
+        "params",
+        parents=[common],
+        help="the parameter table with current values",
+        description="Save a rig's configuration with `meeso params --json > rig.json`; "
+        "`meeso params --restore rig.json` re-applies it (calibrations and settings, never the "
+        "mode).",
+    )
+    p.add_argument("--restore", metavar="FILE.json", help="re-apply a saved `params --json` file")
     p.set_defaults(func=cmd_params)
 
     p = sub.add_parser("get", parents=[common], help="read one parameter")
