@@ -59,9 +59,10 @@ void meeso_native_destroy(meeso_native* fw);
  * boot id, pending bytes lost; the sensor keeps its power. */
 void meeso_native_reset(meeso_native* fw);
 
-/* The true field at the sensor, in the sensor's X/Y/Z frame, at the current
- * simulated time. The emulator interpolates linearly between successive calls
- * to evaluate the field at the middle of each axis's conversion window. */
+/* The true field at the sensor, in the sensor's X/Y/Z frame, at the END of the
+ * coming tick (the simulated time the next step advances to): call it, then
+ * step. The emulator interpolates linearly between successive calls to
+ * evaluate the field at the middle of each axis's conversion window. */
 void meeso_native_set_field_ut(meeso_native* fw, float bx_ut, float by_ut, float bz_ut);
 
 /* Sensor noise, RMS per axis in uT (default: the datasheet-typical value for

@@ -46,7 +46,10 @@ void VirtualDue::reset() {
 }
 
 void VirtualDue::set_field_ut(float bx_ut, float by_ut, float bz_ut) {
-  board_.sensor().set_field_ut(now_us(), bx_ut, by_ut, bz_ut);
+  // Stamped at the end of the coming tick: the sensor reads during that tick
+  // about field moments up to its end, so the emulator interpolates between
+  // known points instead of holding the last one (a ~0.4 ms lag).
+  board_.sensor().set_field_ut(now_us() + Firmware::kTickUs, bx_ut, by_ut, bz_ut);
 }
 
 size_t VirtualDue::rx_write(const uint8_t* data, size_t n) {

@@ -25,7 +25,7 @@ class VirtualDue {
   void service();         // background only, time stands still
   void reset();           // the reset button: firmware back to boot, sensor keeps power
 
-  // The true field at the sensor now (sensor frame).
+  // The true field at the sensor (sensor frame) at the end of the coming tick.
   void set_field_ut(float bx_ut, float by_ut, float bz_ut);
   size_t rx_write(const uint8_t* data, size_t n);
   size_t tx_read(uint8_t* buf, size_t cap);

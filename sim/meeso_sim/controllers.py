@@ -211,8 +211,9 @@ def run_firmware(
     dt = params.tick_s
     n_pre = round(PRE_ROLL_S / dt)
     pre_t = (np.arange(n_pre, dtype=np.float64) - n_pre) * dt
-    pre_field = field_fn(pre_t).astype(np.float32)
-    main_field = field_fn(t_s).astype(np.float32)
+    # Step i runs from t_i to t_i + dt and is given the field at its end (meeso_native.h).
+    pre_field = field_fn(pre_t + dt).astype(np.float32)
+    main_field = field_fn(t_s + dt).astype(np.float32)
     n = len(seeds)
     codes = np.zeros((n, len(t_s)), dtype=np.uint16)
     vcmd = np.zeros((n, len(t_s)), dtype=np.float32)
@@ -228,6 +229,8 @@ def run_firmware(
                 sess.send(f"set {name} {value:.9g}")
             if sess.tick < n_pre:
                 fw.run(pre[sess.tick :])
+            # the mode is still OFF here: this code and 0 V are what hold before t = 0
+            code_at_0 = fw.dac_code()
             # t = 0: the host applies the run's configuration; time keeps running meanwhile
             sess2 = ProtocolSession(fw, _held(main))
             sess2.send(spec.command())
@@ -237,6 +240,10 @@ def run_firmware(
             dac, v = fw.run(main[k:])
             codes[j, k:] = dac
             vcmd[j, k:] = v
+            # Align with t_s: step i's edge (at t_i + dt) writes the code tick i-1 computed,
+            # so the code in effect at t_i is dac[i-1] and its command v_cmd[i-2].
+            codes[j] = np.concatenate(([code_at_0], codes[j, :-1]))
+            vcmd[j] = np.concatenate(([0.0, 0.0], vcmd[j, :-2]))
         finally:
             fw.destroy()
     chain = ActuatorChain(params.stage, params.ipmc, params.body, dt)

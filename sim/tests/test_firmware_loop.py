@@ -39,11 +39,27 @@ def test_ideal_delay_law_on_the_default_sensor_is_eq11_at_3pi_over_2() -> None:
 def test_firmware_delay_law_is_eq11_at_3pi_over_2(native_firmware_available: bool) -> None:
     tr = run_firmware(LawSpec("delay"), T, _field, [11])
     errs = _edge_errors(tr.v_act_v[0], _eq11_phi_3pi2(T), 300)
-    # One tick for the DAC edge plus one MLX90393 sample period (X+Y arrive at ~500 Hz and the
-    # threshold reads the held sample): |error| <= 2 ticks (docs/simulation.md, "gaps").
-    assert max(abs(d) for d in errs) <= 2, errs
+    # At exactly 1 Hz from angle 0 every Eq. 11 edge falls exactly on a tick: a tie, so the
+    # DAC may switch on that tick or the next, |error| <= 1 (the acceptance line).
+    assert max(abs(d) for d in errs) <= 1, errs
     levels = set(np.round(tr.v_act_v[0, 300:], 1))
     assert levels <= {0.0, 3.0}, levels
+
+
+def test_firmware_delay_law_edges_are_on_time_between_ticks(
+    native_firmware_available: bool,
+) -> None:
+    """Half a tick away from a tie, every edge must land on the first tick after Eq. 11's:
+    a systematic 1 ms skew anywhere (sensor timing, DAC edge, trace alignment) fails it."""
+    offset_s = 0.0005
+
+    def field(tt: np.ndarray) -> np.ndarray:
+        return GEO.field_ut(SCHED.angle_rad(tt + offset_s))[None]
+
+    for seed in (11, 12):
+        tr = run_firmware(LawSpec("delay"), T, field, [seed])
+        errs = _edge_errors(tr.v_act_v[0], _eq11_phi_3pi2(T + offset_s), 300)
+        assert set(errs) == {0}, errs
 
 
 def test_firmware_dc_goes_through_dac_and_stage(native_firmware_available: bool) -> None:

@@ -154,8 +154,12 @@ void Firmware::tick() {
   // DELAY places a midpoint crossing between two samples by their own
   // moments (1-3 ms before they reach the tick); differences of the low 32
   // bits are enough and keep the law's arithmetic 32-bit.
+  // The sample's t_us is the X/Y boundary; the delay axis alone is dated by
+  // the middle of its own window (+-TCONVM/2, 225 us by default).
   in.sample_fresh = fresh;
-  in.sample_t_us = static_cast<uint32_t>(last_.t_us);
+  const uint32_t t_sample = static_cast<uint32_t>(last_.t_us);
+  in.sample_t_us = cfg_.law.delay_axis ? t_sample + driver_.half_axis_us()
+                                       : t_sample - driver_.half_axis_us();
   in.now_us = static_cast<uint32_t>(now_us);
   float volts = laws_.evaluate(cfg_, in);  // every tick, so the delay line keeps time
   const bool on = energise && cfg_.mode != Mode::kOff;

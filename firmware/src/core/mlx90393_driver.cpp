@@ -31,6 +31,7 @@ Mlx90393Driver::Mlx90393Driver()
       gain_(0),
       res_(0),
       period_ticks_(0),
+      half_axis_us_(0),
       state_(State::kStart),
       faults_(0),
       now_us_(0),
@@ -61,6 +62,7 @@ Mlx90393Driver::Mlx90393Driver()
   cfg_.range_ut = 5000.0f;
   select_gain_res(cfg_.range_ut, &gain_, &res_);
   period_ticks_ = compute_period_ticks(cfg_);
+  half_axis_us_ = mlx::tconvm_us(cfg_.osr, cfg_.dig_filt) / 2u;
 }
 
 bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res_sel) {
@@ -97,6 +99,7 @@ bool Mlx90393Driver::plan(const SensorConfig& cfg, Plan* out) {
   out->cfg = cfg;
   select_gain_res(cfg.range_ut, &out->gain_sel, &out->res);
   out->period_ticks = compute_period_ticks(cfg);
+  out->half_axis_us = mlx::tconvm_us(cfg.osr, cfg.dig_filt) / 2u;
   return true;
 }
 
@@ -113,6 +116,7 @@ bool Mlx90393Driver::apply(const Plan& p, uint16_t stale_limit_ms) {
   gain_ = p.gain_sel;
   res_ = p.res;
   period_ticks_ = p.period_ticks;
+  half_axis_us_ = p.half_axis_us;
   // New settings reach the chip through a full initialisation; a faulted
   // driver keeps its retry schedule and uses them at the next attempt.
   if (state_ != State::kBackoff) state_ = State::kStart;

@@ -80,6 +80,7 @@ class Mlx90393Driver {
     uint8_t gain_sel;
     uint8_t res;
     uint32_t period_ticks;
+    uint32_t half_axis_us;  // half of one axis's conversion window (TCONVM / 2)
   };
 
   Mlx90393Driver();
@@ -99,6 +100,9 @@ class Mlx90393Driver {
   uint32_t samples() const { return samples_; }
   uint32_t reinits() const { return reinits_; }
   uint32_t sample_period_ticks() const { return period_ticks_; }
+  // X is measured this long before FieldSample::t_us and Y this long after: a
+  // law that uses one axis alone (DELAY) dates it by its own window.
+  uint32_t half_axis_us() const { return half_axis_us_; }
   float lsb_xy_ut() const;
   // The age bound actually applied: stale_limit_ms, but at least one sample
   // period plus one tick, so a slow OSR/DIG_FILT setting cannot fault on
@@ -134,6 +138,7 @@ class Mlx90393Driver {
   uint8_t gain_;
   uint8_t res_;
   uint32_t period_ticks_;
+  uint32_t half_axis_us_;
   State state_;
   uint32_t faults_;
 
