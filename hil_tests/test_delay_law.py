@@ -3,8 +3,9 @@
 Compared tick by tick at the DAC edges: Eq. 11 is evaluated on the magnet
 angle at each edge time ((n + 2) ms for frame n) and every edge of the
 firmware's output must lie within one tick of Eq. 11's, with no extra edge.
-The one tick is the sensor sample's age (the law thresholds a sample taken
-about a millisecond before the tick that uses it, and Eq. 13 does not predict).
+The one tick is the DAC's resolution: the firmware places each crossing between
+two sensor samples, and at exactly 1 Hz from angle 0 every Eq. 11 edge falls on a
+tick, a tie the DAC resolves to that tick or the next.
 Time base: 1 kHz telemetry, one frame per tick (a gap fails the test).
 """
 
