@@ -102,7 +102,7 @@ bench: setup
 	$(MAKE) target-bench
 
 soak: setup
-	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) -s
+	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) --timeout $$(( $(DURATION) + 300 )) -s
 
 demo: setup
 	$(PY) -m meeso.demo --out $(BUILD)/demo --trials 5
