@@ -14,27 +14,32 @@
 
 namespace {
 
+// Every exported function, once: the struct's members and the dlsym loop both
+// expand this list.
+#define MEESO_NATIVE_FUNCTIONS(MEESO_FN) \
+  MEESO_FN(meeso_native_abi_version) \
+  MEESO_FN(meeso_native_create) \
+  MEESO_FN(meeso_native_destroy) \
+  MEESO_FN(meeso_native_reset) \
+  MEESO_FN(meeso_native_set_field_ut) \
+  MEESO_FN(meeso_native_set_noise_ut) \
+  MEESO_FN(meeso_native_step) \
+  MEESO_FN(meeso_native_service) \
+  MEESO_FN(meeso_native_run) \
+  MEESO_FN(meeso_native_dac_code) \
+  MEESO_FN(meeso_native_v_cmd) \
+  MEESO_FN(meeso_native_v_out) \
+  MEESO_FN(meeso_native_rx_write) \
+  MEESO_FN(meeso_native_rx_space) \
+  MEESO_FN(meeso_native_tx_read) \
+  MEESO_FN(meeso_native_set_link) \
+  MEESO_FN(meeso_native_inject_fault) \
+  MEESO_FN(meeso_native_get_state)
+
 struct Api {
   void* lib = nullptr;
 #define MEESO_FN(name) decltype(&::name) name = nullptr;
-  MEESO_FN(meeso_native_abi_version)
-  MEESO_FN(meeso_native_create)
-  MEESO_FN(meeso_native_destroy)
-  MEESO_FN(meeso_native_reset)
-  MEESO_FN(meeso_native_set_field_ut)
-  MEESO_FN(meeso_native_set_noise_ut)
-  MEESO_FN(meeso_native_step)
-  MEESO_FN(meeso_native_service)
-  MEESO_FN(meeso_native_run)
-  MEESO_FN(meeso_native_dac_code)
-  MEESO_FN(meeso_native_v_cmd)
-  MEESO_FN(meeso_native_v_out)
-  MEESO_FN(meeso_native_rx_write)
-  MEESO_FN(meeso_native_rx_space)
-  MEESO_FN(meeso_native_tx_read)
-  MEESO_FN(meeso_native_set_link)
-  MEESO_FN(meeso_native_inject_fault)
-  MEESO_FN(meeso_native_get_state)
+  MEESO_NATIVE_FUNCTIONS(MEESO_FN)
 #undef MEESO_FN
 };
 
@@ -60,24 +65,7 @@ const Api& api() {
 #define MEESO_FN(name)                                                            \
   a.name = reinterpret_cast<decltype(a.name)>(dlsym(a.lib, #name));             \
   if (!a.name) ADD_FAILURE() << #name " is not exported from libmeeso_native.so";
-  MEESO_FN(meeso_native_abi_version)
-  MEESO_FN(meeso_native_create)
-  MEESO_FN(meeso_native_destroy)
-  MEESO_FN(meeso_native_reset)
-  MEESO_FN(meeso_native_set_field_ut)
-  MEESO_FN(meeso_native_set_noise_ut)
-  MEESO_FN(meeso_native_step)
-  MEESO_FN(meeso_native_service)
-  MEESO_FN(meeso_native_run)
-  MEESO_FN(meeso_native_dac_code)
-  MEESO_FN(meeso_native_v_cmd)
-  MEESO_FN(meeso_native_v_out)
-  MEESO_FN(meeso_native_rx_write)
-  MEESO_FN(meeso_native_rx_space)
-  MEESO_FN(meeso_native_tx_read)
-  MEESO_FN(meeso_native_set_link)
-  MEESO_FN(meeso_native_inject_fault)
-  MEESO_FN(meeso_native_get_state)
+  MEESO_NATIVE_FUNCTIONS(MEESO_FN)
 #undef MEESO_FN
   return a;
 }
