@@ -12,7 +12,7 @@ static meeso::Firmware g_firmware(g_board);
 
 // main() calls this before init(); the SAM3X watchdog mode register can be
 // written once per reset, so this is the only place it can be enabled
-// (facts sheet §C5). loop() kicks it only while the tick ISR is alive.
+// (docs/reference/due.md §5). loop() kicks it only while the tick ISR is alive.
 void watchdogSetup() { watchdogEnable(meeso::due::kWatchdogMs); }
 
 void setup() {

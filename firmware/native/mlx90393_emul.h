@@ -1,6 +1,6 @@
 // Register-level MLX90393 emulator, an I2C target on the emulated bus.
 //
-// What it models (facts sheet /work/shared/facts/mlx90393-and-due.md, A2-A7):
+// What it models (docs/reference/mlx90393.md; tags A2-A7 = its §2-§7):
 // the command set (NOP, SB, SWOC, SM, RM, RR, WR, EX, HR, HS, RT; unknown
 // commands are ACKed and answered with ERROR), the status byte (mode bits,
 // ERROR, RS once after a reset, D1:D0 = data byte count), 32 RAM registers

@@ -52,7 +52,7 @@ class NativeBoard : public Board {
   static const uint32_t kDeviceFifoBytes = 512;   // about the Due's serial buffering
   static const uint32_t kHostPipeBytes = 65536;   // what an OS tty buffer holds
   static const uint32_t kUnlimitedBytesPerS = 10000000u;
-  // Default sensor noise, RMS per axis. The facts sheet gives no noise figure;
+  // Default sensor noise, RMS per axis. The datasheet facts we use give no noise figure;
   // 1 uT is about one LSB at the default 5 mT range, enough that a still
   // field is not mistaken for stale data.
   static const float kDefaultNoiseUt;

@@ -44,7 +44,7 @@ const Scenario& get(uint32_t i);
 
 // The rig geometry every scenario uses: the field at the sensor is the
 // ellipse B = c + M (cos theta, sin theta) of a dipole turning in a plane
-// (meeso-brief Eq. 1 at a fixed point), with a constant Z component.
+// (the paper's Eq. 1 at a fixed point, docs/reference/paper.md §2), with a constant Z component.
 static const float kCentreXUt = 150.0f;
 static const float kCentreYUt = -60.0f;
 static const float kMxxUt = 800.0f;  // M = [[800, 120], [0, -400]] uT

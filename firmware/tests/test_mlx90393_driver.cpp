@@ -1,7 +1,7 @@
 // The MLX90393 driver against the register-level emulator: configuration,
 // init sequence, pacing, timestamps, every fault and its recovery. Expected
-// numbers come from the facts sheet (/work/shared/facts/mlx90393-and-due.md,
-// A6/A7) and the I2C model (22.5 us per byte), worked by hand in comments.
+// numbers come from docs/reference/mlx90393.md (§6/§7; a tag An below is
+// its §n) and the I2C model (22.5 us per byte), worked by hand in comments.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -79,7 +79,7 @@ TEST(MlxDriverConfig, GainAndResolutionWorkedExamples) {
 }
 
 TEST(MlxDriverConfig, SelectionNeverClipsAndIsFinestOverTheWholeRange) {
-  // The facts sheet's XY row (A6) and RES scaling, evaluated independently here.
+  // The datasheet's XY row (A6) and RES scaling, evaluated independently here.
   const double xy[8] = {0.751, 0.601, 0.451, 0.376, 0.300, 0.250, 0.200, 0.150};
   for (double range = 100.0; range <= 50000.0; range *= 1.01) {
     uint8_t g = 0, r = 0;

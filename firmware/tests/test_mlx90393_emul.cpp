@@ -1,5 +1,5 @@
 // The register-level MLX90393 emulator against the datasheet semantics of the
-// facts sheet (/work/shared/facts/mlx90393-and-due.md, A2-A7). Commands are
+// datasheet as restated in docs/reference/mlx90393.md (tags A2-A7 = its §2-§7). Commands are
 // sent by hand over the emulated bus at chosen times.
 #include <gtest/gtest.h>
 

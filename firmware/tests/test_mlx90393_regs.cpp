@@ -1,6 +1,6 @@
-// Datasheet facts in mlx90393_regs.h against the worked numbers of the facts
-// sheet (/work/shared/facts/mlx90393-and-due.md, section A). Expected values
-// are the sheet's, not the code's.
+// Datasheet facts in mlx90393_regs.h against the worked numbers of
+// docs/reference/mlx90393.md (a tag An is its §n). Expected values are the
+// document's, not the code's.
 #include <gtest/gtest.h>
 
 #include "mlx90393_regs.h"

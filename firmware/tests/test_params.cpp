@@ -191,7 +191,7 @@ TEST(Params, TelemetryRateIsCappedByTheLink) {
 }
 
 TEST(Params, IllegalOsrDigFiltPairsAreCrossFieldErrors) {
-  // (0,0), (0,1), (1,0) are illegal (facts sheet A7); (0,2), (1,1) are fine.
+  // (0,0), (0,1), (1,0) are illegal (docs/reference/mlx90393.md §7); (0,2), (1,1) are fine.
   const int pairs[][3] = {{0, 0, 0}, {0, 1, 0}, {1, 0, 0}, {0, 2, 1}, {1, 1, 1}, {3, 7, 1}};
   for (const auto& p : pairs) {
     Config c = config_defaults();

@@ -1,7 +1,7 @@
 // MLX90393 datasheet facts in one place, shared by the driver (core) and the
 // register-level emulator (native), so the two cannot drift apart. Every
-// number cites /work/shared/facts/mlx90393-and-due.md, section A (the facts
-// sheet), which in turn cites the datasheet Rev002 and the reference drivers.
+// number cites docs/reference/mlx90393.md (a tag An below is its §n), which
+// restates the Melexis datasheet and, where it is silent, public drivers.
 // Also holds the I2C transaction timing model both sides use to agree on when
 // a command reaches the chip (the sample timestamps depend on it).
 #ifndef MEESO_CORE_MLX90393_REGS_H

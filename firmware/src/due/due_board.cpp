@@ -13,7 +13,7 @@ namespace {
 DueBoard* g_board = 0;
 
 // Sustained rates used to cap telemetry (firmware side): the native port's
-// measured line-print throughput is ~850 kB/s (facts §C4); half of it leaves
+// measured line-print throughput is ~850 kB/s (docs/reference/due.md §4); half of it leaves
 // room for USB scheduling. The UART carries 10 bits per byte.
 const uint32_t kUsbBytesPerS = 400000;
 const uint32_t kUartBytesPerS = kUartBaud / 10;
@@ -34,7 +34,7 @@ const uint32_t kPrioUsb = 2;
 
 bool usb_bank_free() {
   // SerialUSB.write() busy-waits for TXINI and never returns if the host
-  // stopped reading (facts §C4); write only when the IN bank is free.
+  // stopped reading (docs/reference/due.md §4); write only when the IN bank is free.
   if (!USBDevice.configured()) return false;
   return (UOTGHS->UOTGHS_DEVEPTISR[CDC_TX & 0xF] & UOTGHS_DEVEPTISR_TXINI) != 0;
 }

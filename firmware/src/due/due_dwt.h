@@ -1,5 +1,5 @@
 // The Cortex-M3 DWT cycle counter, by raw address: the Arduino SAM core's
-// bundled CMSIS core_cm3.h has no DWT struct (facts sheet §C6). It is the one
+// bundled CMSIS core_cm3.h has no DWT struct (docs/reference/due.md §6). It is the one
 // time base that is exact, cheap to read and usable inside the tick ISR.
 #ifndef MEESO_DUE_DWT_H
 #define MEESO_DUE_DWT_H

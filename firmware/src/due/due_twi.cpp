@@ -12,7 +12,7 @@ namespace {
 Twi* const kTwi = WIRE_INTERFACE;  // TWI1 = pins 20/21 (variant.h)
 
 // Asymmetric 400 kHz clock: the symmetric divider the core uses gives a
-// 1.25 us low time, under Fast mode's 1.3 us minimum (facts §C3). Low =
+// 1.25 us low time, under Fast mode's 1.3 us minimum (docs/reference/due.md §3). Low =
 // (106 + 4) / 84 MHz = 1.31 us, high = (96 + 4) / 84 MHz = 1.19 us, period
 // 210 cycles = 400 kHz.
 const uint32_t kCwgr = TWI_CWGR_CLDIV(106) | TWI_CWGR_CHDIV(96) | TWI_CWGR_CKDIV(0);

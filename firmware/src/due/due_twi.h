@@ -1,6 +1,6 @@
 // I2C master on the Due's TWI1 (pins 20 SDA / 21 SCL, the `Wire` pins) driven
 // directly through the peripheral registers. Why not Wire: its "timeouts" are
-// loop counts, not time (facts sheet §C3), it cannot be used from the tick ISR
+// loop counts, not time (docs/reference/due.md §3), it cannot be used from the tick ISR
 // while loop() uses it, and it blocks for unknown times on a stuck bus. Here
 // every transaction is bounded by the DWT cycle counter.
 #ifndef MEESO_DUE_TWI_H
@@ -16,7 +16,7 @@ namespace due {
 class DueTwiBus : public I2cBus {
  public:
   // Longest legitimate transaction (MLX90393 RM of X+Y: 2 + 6 bytes, ~180 us
-  // at 400 kHz, facts §A7) times ~3. Kept well under the 1 ms tick so a stuck
+  // at 400 kHz, docs/reference/mlx90393.md §7) times ~3. Kept well under the 1 ms tick so a stuck
   // bus still lets the tick finish and put 0 V on the DAC at the next edge.
   static const uint32_t kTimeoutUs = 600;
 
