@@ -12,18 +12,23 @@ FQBN        ?= arduino:sam:arduino_due_x
 PORT        ?=
 DURATION    ?= 600
 JOBS        ?= 2
+# The contract generator needs only the standard library (Python >= 3.11), no venv.
+PYTHON3     ?= python3
+CONTRACT_GEN := firmware/contract/generate.py
 
 APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
                 qemu-system-arm clang libclang-rt-14-dev python3-venv git
 
 .PHONY: help setup apt venv native native-san test test-native test-python test-hil fuzz lint \
-        target-test target-bench bench demo soak firmware flash clean
+        target-test target-bench bench demo soak firmware flash clean generate check-generated
 
 help:
 	@echo "make setup         install Debian packages + .venv (idempotent)"
 	@echo "make demo          virtual-bench demo: the paper's Table 1 with the firmware in the loop"
-	@echo "make test          every test: native gtest (+ASan/UBSan), fuzz, target (QEMU), Python, hil_tests"
+	@echo "make test          every test: generated files fresh, native gtest (+ASan/UBSan), fuzz, target (QEMU), Python, hil_tests"
+	@echo "make generate      rewrite the files generated from firmware/contract/contract.toml (commit them)"
+	@echo "make check-generated  fail if a committed generated file differs from the contract"
 	@echo "make target-test   core on an emulated Cortex-M3, DAC sequences vs native"
 	@echo "make target-bench  instructions per tick, flash and RAM of the core on Cortex-M3"
 	@echo "make bench         protocol round trip, host CPU, simulator sweep timings"
@@ -62,8 +67,20 @@ $(NATIVE_SAN)/build.ninja: firmware/CMakeLists.txt
 native-san: $(NATIVE_SAN)/build.ninja
 	cmake --build $(NATIVE_SAN) -j $(JOBS)
 
+# ------------------------------------------------------------- contract ----
+# One source (firmware/contract/contract.toml) for modes, faults, errors, lock
+# states, telemetry fields, the parameter table and the native state struct;
+# the C++ header, the Python module and the docs tables are generated from it
+# and committed (arduino-cli runs no generators).
+generate:
+	$(PYTHON3) $(CONTRACT_GEN)
+
+check-generated:
+	$(PYTHON3) $(CONTRACT_GEN) --check
+
 # ----------------------------------------------------------------- tests ----
 test: setup
+	$(MAKE) check-generated
 	$(MAKE) test-native
 	$(MAKE) fuzz
 	$(MAKE) target-test
@@ -86,8 +103,8 @@ target-bench:
 	firmware/target/run.sh bench $(TARGET_DIR) $(NATIVE)
 
 lint: venv
-	$(VENV)/bin/ruff check host sim hil_tests
-	$(VENV)/bin/ruff format --check host sim hil_tests
+	$(VENV)/bin/ruff check host sim hil_tests firmware/contract
+	$(VENV)/bin/ruff format --check host sim hil_tests firmware/contract
 
 test-python: venv native
 	$(PY) -m pytest -q host/tests sim/tests

@@ -16,38 +16,43 @@
 extern "C" {
 #endif
 
-#define MEESO_NATIVE_ABI_VERSION 2u
-
 typedef struct meeso_native meeso_native;
+
+/* The ABI version, the fault codes and the state struct come from the contract. */
+/* BEGIN GENERATED native_abi */
+/* GENERATED from firmware/contract/contract.toml by firmware/contract/generate.py: do not edit; run `make generate`. */
+#define MEESO_NATIVE_ABI_VERSION 2u
 
 /* Faults the emulated sensor and bus can be told to show. */
 enum meeso_native_fault {
-  MEESO_FAULT_NAK = 1,          /* sensor stops acknowledging its address */
-  MEESO_FAULT_STUCK_BUS = 2,    /* SDA held low: every transaction times out */
-  MEESO_FAULT_STALE = 3,        /* sensor acks but its data stop updating */
-  MEESO_FAULT_WRONG_ID = 4,     /* a different device answers at the address */
+  MEESO_FAULT_NAK = 1, /* sensor stops acknowledging its address */
+  MEESO_FAULT_STUCK_BUS = 2, /* SDA held low: every transaction times out */
+  MEESO_FAULT_STALE = 3, /* sensor acks but its data stop updating */
+  MEESO_FAULT_WRONG_ID = 4, /* a different device answers at the address */
   MEESO_FAULT_SENSOR_RESET = 5, /* one-shot: the sensor resets itself (power glitch) */
-  MEESO_FAULT_UNPLUG = 6        /* sensor gone: NAK and registers lost; on clear it powers up fresh */
+  MEESO_FAULT_UNPLUG = 6 /* sensor gone: NAK and registers lost; on clear it powers up fresh */
 };
 
 typedef struct {
-  uint32_t tick;           /* ticks since boot */
-  uint64_t t_us;           /* simulated time */
-  float theta_rad;         /* tracker's magnet angle at the next DAC edge */
-  float freq_hz;           /* tracker's frequency estimate (signed) */
-  int32_t lock;            /* 0 none, 1 acquiring, 2 locked */
-  int32_t mode;            /* 0 off, 1 dc, 2 sine, 3 square, 4 delay */
-  uint32_t faults_active;  /* FaultBits (firmware.h) */
+  uint32_t tick; /* ticks since boot */
+  uint64_t t_us; /* simulated time */
+  float theta_rad; /* tracker's magnet angle at the next DAC edge */
+  float freq_hz; /* tracker's frequency estimate (signed) */
+  int32_t lock; /* lock state (0 none, 1 acquiring, 2 locked) */
+  int32_t mode; /* mode (0 off, 1 dc, 2 sine, 3 square, 4 delay) */
+  uint32_t faults_active; /* active fault bits */
   uint32_t faults_latched; /* sticky until the `clear` command */
-  uint32_t overruns;       /* tick overruns */
-  uint32_t tele_drops;     /* telemetry frames dropped because the link was full */
-  uint32_t rx_drops;       /* host bytes lost because the RX buffer was full */
+  uint32_t overruns; /* tick overruns */
+  uint32_t tele_drops; /* telemetry frames dropped because the link was full */
+  uint32_t rx_drops; /* host bytes lost because the RX buffer was full */
   uint32_t sensor_samples; /* fresh samples delivered by the driver */
-  float v_cmd_v;           /* commanded volts for the next edge */
-  uint16_t dac_code;       /* code on DAC0 since the last edge */
-  float bx_ut, by_ut;      /* latest sensor reading */
-  int32_t amp_enabled;     /* the amplifier-enable line as the board last drove it: 1 on, 0 off */
+  float v_cmd_v; /* commanded volts for the next edge */
+  uint16_t dac_code; /* code on DAC0 since the last edge */
+  float bx_ut; /* latest sensor reading, X */
+  float by_ut; /* latest sensor reading, Y */
+  int32_t amp_enabled; /* the amplifier-enable line as the board last drove it: 1 on, 0 off */
 } meeso_native_state;
+/* END GENERATED native_abi */
 
 uint32_t meeso_native_abi_version(void);
 

@@ -20,7 +20,7 @@ void VirtualDue::after_service_() {
 
 void VirtualDue::step() {
   if (reset_pending_) ++reset_wait_ticks_;
-  board_.clock().advance_us(Firmware::kTickUs);
+  board_.clock().advance_us(kTickUs);
   board_.begin_tick();
   dac_code_ = fw_.next_dac_code();  // the edge
   fw_.tick();
@@ -49,7 +49,7 @@ void VirtualDue::set_field_ut(float bx_ut, float by_ut, float bz_ut) {
   // Stamped at the end of the coming tick: the sensor reads during that tick
   // about field moments up to its end, so the emulator interpolates between
   // known points instead of holding the last one (a ~0.4 ms lag).
-  board_.sensor().set_field_ut(now_us() + Firmware::kTickUs, bx_ut, by_ut, bz_ut);
+  board_.sensor().set_field_ut(now_us() + kTickUs, bx_ut, by_ut, bz_ut);
 }
 
 size_t VirtualDue::rx_write(const uint8_t* data, size_t n) {

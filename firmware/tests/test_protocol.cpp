@@ -168,9 +168,11 @@ TEST(Protocol, GetSetParam) {
   EXPECT_TRUE(starts(run(t, "get"), "err 2 E_ARG "));
   EXPECT_EQ("err 3 E_RANGE delay.axis=z allowed x|y", run(t, "set delay.axis z"));
   EXPECT_EQ("err 3 E_RANGE delay.invert=2 allowed 0|1", run(t, "set delay.invert 2"));
-  EXPECT_EQ("ok param index=0 name=mode type=e unit=- min=0 max=4 value=sine", run(t, "param 0"));
-  EXPECT_EQ("ok param index=8 name=delay.samples type=i unit=tick min=1 max=2000 value=250", run(t, "param 8"));
-  EXPECT_EQ("ok param index=15 name=cal.w_xx type=f unit=1/uT min=-1 max=1 value=0.001", run(t, "param 15"));
+  EXPECT_EQ("ok param index=0 name=mode type=e unit=- min=0 max=4 value=sine default=off ro=0 meaning=active voltage law", run(t, "param 0"));
+  EXPECT_EQ("ok param index=8 name=delay.samples type=i unit=tick min=1 max=2000 value=250 default=250 ro=0 "
+            "meaning=Eq. 13's k in 1 ms ticks (the paper's 250: a quarter turn at 1 Hz)", run(t, "param 8"));
+  EXPECT_EQ("ok param index=15 name=cal.w_xx type=f unit=1/uT min=-1 max=1 value=0.001 default=0.001 ro=0 "
+            "meaning=whitening matrix W, row x col x (identity/1000: ~1 mT -> unit circle)", run(t, "param 15"));
   EXPECT_EQ("err 3 E_RANGE index=32 allowed [0,31]", run(t, "param 32"));
   EXPECT_TRUE(starts(run(t, "param x"), "err 2 E_ARG "));
 }
@@ -199,7 +201,8 @@ TEST(Protocol, OutputCalibrationIsReadOnlyToSet) {
   EXPECT_EQ(0, t.posts);
   EXPECT_EQ(0, memcmp(&before, &t.cfg, sizeof before));
   EXPECT_EQ("ok get out.cal_volts_a=-3", run(t, "get out.cal_volts_a"));
-  EXPECT_EQ("ok param index=21 name=out.cal_volts_a type=f unit=V min=-20 max=20 value=-3", run(t, "param 21"));
+  EXPECT_EQ("ok param index=21 name=out.cal_volts_a type=f unit=V min=-20 max=20 value=-3 default=-3 ro=1 "
+            "meaning=volts measured at the IPMC for point A (written by outcal)", run(t, "param 21"));
   // Other parameters in the same group stay writable.
   EXPECT_EQ("ok set out.limit_v=2.5", run(t, "set out.limit_v 2.5"));
 }

@@ -1,13 +1,15 @@
 """Hypothesis strategies for command lines: valid, out of range and malformed.
 
 Names and ranges are the parameter table of docs/protocol.md (written out
-here, not read from the firmware, so a firmware that widened a range would be
-caught by the invariant rather than followed by it).
+here, not read from the firmware or the contract: a deliberate oracle, so a
+contract or firmware that widened a range would be caught by the invariant
+rather than followed by it). The mode names are inputs and come from the contract.
 """
 
 from __future__ import annotations
 
 from hypothesis import strategies as st
+from meeso import contract
 
 PARAMS: dict[str, tuple[float, float]] = {
     "dc.voltage_v": (-3, 3),
@@ -41,7 +43,7 @@ PARAMS: dict[str, tuple[float, float]] = {
     "tele.rate_hz": (0, 1000),
 }
 OUTPUT_CAL = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
-MODES = ("off", "dc", "sine", "square", "delay")
+MODES = contract.MODES  # inputs, not an oracle: every mode the firmware has
 
 
 def number(lo: float, hi: float) -> st.SearchStrategy[str]:

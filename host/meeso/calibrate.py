@@ -8,6 +8,7 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from . import contract
 from .ellipse import CalibrationError, RevolutionCounter, check_fit, fit_ellipse, oriented, zero_for
 from .errors import DeviceError, UsageError
 from .rig import Rig, Value
@@ -180,7 +181,7 @@ def calibrate_output(
         # calibration (whose 0 V code could be volts on the real stage).
         applied = rig.output_calibration(codes[0], volts[0], codes[1], volts[1])
     except DeviceError as exc:
-        if exc.name != "E_RANGE":
+        if exc.code != contract.E_RANGE:
             raise
         raise CalibrationError(
             f"the device refused the output calibration: {exc}; check the meter readings "

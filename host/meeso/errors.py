@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from . import contract
+
 
 class MeesoError(Exception):
     """Base class of every meeso error."""
@@ -116,13 +118,4 @@ class DeviceError(MeesoError):
         super().__init__(msg)
 
 
-_HINTS = {
-    "E_UNKNOWN": "see `meeso params` for the parameter names or `meeso --help` for commands",
-    "E_ARG": "check the argument format (numbers like 2.5, enum names, 0/1 for booleans)",
-    "E_RANGE": "use a value inside the allowed range",
-    "E_BUSY": "the device was still applying the previous change; retry",
-    "E_FAULT": "a fault is active; `meeso status` shows it; fix the cause, then `meeso clear`",
-    "E_CRC": "the line was corrupted on the way; retry",
-    "E_TOOLONG": "the line exceeded 120 bytes",
-    "E_READONLY": "this parameter cannot be set",
-}
+_HINTS = contract.ERROR_HINTS  # what a person can do about each error code

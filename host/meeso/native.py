@@ -17,69 +17,39 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from . import contract
 from .errors import MeesoError
 
-ABI_VERSION = 2  # MEESO_NATIVE_ABI_VERSION of meeso_native.h
+ABI_VERSION = contract.NATIVE_ABI_VERSION  # MEESO_NATIVE_ABI_VERSION of meeso_native.h
 LIB_ENV = "MEESO_NATIVE_LIB"
 _REPO = Path(__file__).resolve().parents[2]
 DEFAULT_LIB = _REPO / "build" / "native" / "libmeeso_native.so"
 
-FAULTS = {
-    "nak": 1,
-    "stuck_bus": 2,
-    "stale": 3,
-    "wrong_id": 4,
-    "sensor_reset": 5,
-    "unplug": 6,
-}
-MODE_NAMES = ("off", "dc", "sine", "square", "delay")
+FAULTS = contract.NATIVE_FAULTS  # meeso_native_inject_fault codes by name
+MODE_NAMES = contract.MODES
 
 
 class NativeLibraryError(MeesoError):
     pass
 
 
+_CTYPES = {
+    "uint16_t": ctypes.c_uint16,
+    "uint32_t": ctypes.c_uint32,
+    "uint64_t": ctypes.c_uint64,
+    "int32_t": ctypes.c_int32,
+    "float": ctypes.c_float,
+}
+
+
 class _State(ctypes.Structure):
-    _fields_ = (
-        ("tick", ctypes.c_uint32),
-        ("t_us", ctypes.c_uint64),
-        ("theta_rad", ctypes.c_float),
-        ("freq_hz", ctypes.c_float),
-        ("lock", ctypes.c_int32),
-        ("mode", ctypes.c_int32),
-        ("faults_active", ctypes.c_uint32),
-        ("faults_latched", ctypes.c_uint32),
-        ("overruns", ctypes.c_uint32),
-        ("tele_drops", ctypes.c_uint32),
-        ("rx_drops", ctypes.c_uint32),
-        ("sensor_samples", ctypes.c_uint32),
-        ("v_cmd_v", ctypes.c_float),
-        ("dac_code", ctypes.c_uint16),
-        ("bx_ut", ctypes.c_float),
-        ("by_ut", ctypes.c_float),
-        ("amp_enabled", ctypes.c_int32),
-    )
+    # meeso_native_state: both this layout and the C struct are generated from the contract.
+    _fields_ = tuple((name, _CTYPES[ctype]) for name, ctype in contract.NATIVE_STATE_FIELDS)
 
 
 @dataclass(frozen=True)
-class NativeState:
-    tick: int
-    t_us: int
-    theta_rad: float
-    freq_hz: float
-    lock: int
-    mode: int
-    faults_active: int
-    faults_latched: int
-    overruns: int
-    tele_drops: int
-    rx_drops: int
-    sensor_samples: int
-    v_cmd_v: float
-    dac_code: int
-    bx_ut: float
-    by_ut: float
-    amp_enabled: int  # the amplifier-enable line: 1 on, 0 off
+class NativeState(contract.NativeStateRecord):
+    """meeso_native_state as Python values (the fields come from the contract)."""
 
     @property
     def mode_name(self) -> str:

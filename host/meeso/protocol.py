@@ -9,36 +9,24 @@ from __future__ import annotations
 
 import binascii
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
+from . import contract
 from .errors import MalformedLine, UsageError
 
-PROTO_VERSION = 1
+PROTO_VERSION = contract.PROTO_VERSION
 MAX_LINE_BYTES = 120  # device limit on a line, terminator excluded
 MAX_ID_CHARS = 8
 
-FAULT_NAMES: dict[int, str] = {
-    0x01: "sensor_nak",
-    0x02: "sensor_timeout",
-    0x04: "sensor_stale",
-    0x08: "sensor_wrong_id",
-    0x10: "sensor_error",
-    0x20: "host_timeout",
-    0x40: "tick_overrun",
-}
-LOCK_NAMES = ("none", "acquiring", "locked")
-MODES = ("off", "dc", "sine", "square", "delay")
-ERROR_NAMES: dict[int, str] = {
-    1: "E_UNKNOWN",
-    2: "E_ARG",
-    3: "E_RANGE",
-    4: "E_BUSY",
-    5: "E_FAULT",
-    6: "E_CRC",
-    7: "E_TOOLONG",
-    8: "E_READONLY",
-}
-E_BUSY = 4
+# Names and codes shared with the firmware: from the contract (generated).
+FAULT_NAMES = contract.FAULT_NAMES
+LOCK_NAMES = contract.LOCK_NAMES
+MODES = contract.MODES
+ERROR_NAMES = contract.ERROR_NAMES
+E_BUSY = contract.E_BUSY
+# A reply key whose value runs to the end of the line (it may hold spaces):
+# always the last item of a reply (`param <i>`'s meaning).
+TAIL_KEYS = ("meaning",)
 
 
 def crc16(data: bytes) -> int:
@@ -138,18 +126,9 @@ class Event:
 
 Line = Reply | ErrorReply | TelemetryFrame | Event
 
-TELEMETRY_FIELDS = (
-    "seq",
-    "tick",
-    "bx_ut",
-    "by_ut",
-    "theta_rad",
-    "freq_hz",
-    "lock",
-    "v_cmd_v",
-    "dac_code",
-    "faults",
-    "tick_us",
+TELEMETRY_FIELDS = contract.TELEMETRY_FIELDS
+assert set(TELEMETRY_FIELDS) == {f.name for f in fields(TelemetryFrame)}, (
+    "TelemetryFrame must have exactly the contract's telemetry fields"
 )
 
 
@@ -214,24 +193,26 @@ def parse_kv(words: list[str]) -> tuple[tuple[str, ...], dict[str, str]]:
 
 def parse_telemetry(content: str) -> TelemetryFrame:
     parts = content.split()
-    if len(parts) != 12 or parts[0] != "T":
-        raise MalformedLine(f"telemetry needs 11 fields, got {len(parts) - 1}", content)
-    lock = _to_int(parts[7], "lock")
-    if lock not in (0, 1, 2):
-        raise MalformedLine("lock is not 0, 1 or 2", content)
-    return TelemetryFrame(
-        seq=_to_int(parts[1], "seq"),
-        tick=_to_int(parts[2], "tick"),
-        bx_ut=_to_float(parts[3], "bx_ut"),
-        by_ut=_to_float(parts[4], "by_ut"),
-        theta_rad=_to_float(parts[5], "theta_rad"),
-        freq_hz=_to_float(parts[6], "freq_hz"),
-        lock=lock,
-        v_cmd_v=_to_float(parts[8], "v_cmd_v"),
-        dac_code=_to_int(parts[9], "dac_code"),
-        faults=_to_hex(parts[10], "faults"),
-        tick_us=_to_int(parts[11], "tick_us"),
-    )
+    n = len(TELEMETRY_FIELDS)
+    if len(parts) != n + 1 or parts[0] != "T":
+        raise MalformedLine(f"telemetry needs {n} fields, got {len(parts) - 1}", content)
+    convert = {"u32": _to_int, "fixed": _to_float, "hex": _to_hex}
+    values: dict[str, int | float] = {
+        name: convert[contract.TELEMETRY_KINDS[name]](text, name)
+        for name, text in zip(TELEMETRY_FIELDS, parts[1:], strict=True)
+    }
+    if values["lock"] not in range(len(LOCK_NAMES)):
+        raise MalformedLine(f"lock is not one of 0..{len(LOCK_NAMES) - 1}", content)
+    return TelemetryFrame(**values)  # type: ignore[arg-type]  # the keys are its fields (asserted above)
+
+
+def _split_tail(content: str) -> tuple[str, dict[str, str]]:
+    """Cut a trailing ` <tail key>=...` item (its value may hold spaces) off a reply."""
+    for key in TAIL_KEYS:
+        at = content.find(f" {key}=")
+        if at >= 0:
+            return content[:at], {key: content[at + len(key) + 2 :]}
+    return content, {}
 
 
 def _parse_reply(req_id: str | None, words: list[str], content: str) -> Reply | ErrorReply:
@@ -239,7 +220,10 @@ def _parse_reply(req_id: str | None, words: list[str], content: str) -> Reply | 
     if tag == "ok":
         if len(words) < 2:
             raise MalformedLine("ok without a command", content)
-        positional, values = parse_kv(words[2:])
+        head, tail = _split_tail(content)
+        start = 3 if req_id is not None else 2  # words of the head after [@id] ok <command>
+        positional, values = parse_kv(head.split()[start:])
+        values.update(tail)
         return Reply(req_id=req_id, command=words[1], values=values, words=positional)
     if tag == "err":
         if len(words) < 3:

@@ -78,6 +78,11 @@ class ParamInfo:
     min: str
     max: str
     value: str
+    # Reported by firmware since the contract (`param <i>` ... default= ro= meaning=);
+    # None / "" from an older firmware that does not send them.
+    default: str | None = None
+    readonly: bool | None = None
+    meaning: str = ""
 
 
 def parse_value(text: str) -> Value:
@@ -437,6 +442,7 @@ class Rig:
         out = []
         for i in range(count):
             r = self.request(f"param {i}")
+            ro = r.values.get("ro")
             out.append(
                 ParamInfo(
                     index=r.get_int("index"),
@@ -446,6 +452,9 @@ class Rig:
                     min=r.text("min"),
                     max=r.text("max"),
                     value=r.text("value"),
+                    default=r.values.get("default"),
+                    readonly=None if ro is None else ro == "1",
+                    meaning=r.values.get("meaning", ""),
                 )
             )
         return out

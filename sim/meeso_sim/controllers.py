@@ -16,6 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from meeso import contract
 
 from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
@@ -23,7 +24,7 @@ from .params import DEFAULT, SimParams
 from .sensor import Calibration, SensorGeometry, default_calibration
 
 Array = npt.NDArray[np.float64]
-MODES = ("off", "dc", "sine", "square", "delay")
+MODES = contract.MODES  # the firmware's modes (the contract)
 PRE_ROLL_S = 3.0  # lets the firmware's tracker lock before t = 0 (a rig turns before a run)
 
 

@@ -108,16 +108,20 @@ void Firmware::adopt_(const Config& next, bool clear_latched) {
   if (clear_latched) supervisor_.clear_latched();
 }
 
-void Firmware::tick() {
+// The steps of one tick. Each is called once per tick, from tick() only.
+
+// A change posted by service() is adopted first, so the whole tick sees one config.
+inline void Firmware::adopt_pending_() {
   if (mailbox_full_) {
     compiler_fence();
     adopt_(mailbox_, mailbox_clear_);
     compiler_fence();
     mailbox_full_ = false;
   }
-  const uint64_t now_us = board_.now_us();
-  const uint32_t last_tick_us = board_.last_tick_us();
+}
 
+// One driver step; a fresh sample moves the tracker.
+inline bool Firmware::read_sensor_(uint64_t now_us) {
   FieldSample s;
   const bool fresh = driver_.step(board_.sensor_bus(), now_us, &s);
   if (fresh) {
@@ -127,12 +131,18 @@ void Firmware::tick() {
   }
   if (!driver_.streaming()) have_sample_ = false;
   tracker_.on_tick(now_us);
+  return fresh;
+}
 
-  // The code computed now is written at the next edge, one tick from now;
-  // phase.latency_ms predicts further ahead for the sensor->IPMC delay.
+// The code computed now is written at the next edge, one tick from now;
+// phase.latency_ms predicts further ahead for the sensor->IPMC delay.
+inline void Firmware::predict_angle_(uint64_t now_us) {
   const uint64_t edge_us = now_us + kTickUs;
   theta_edge_rad_ = tracker_.predict_rad(edge_us + latency_us_);
+}
 
+// Faults, the host timeout (which switches the mode OFF) and overruns.
+inline bool Firmware::supervise_(uint64_t now_us, uint32_t last_tick_us) {
   const uint32_t seen = host_seen_;
   if (seen != host_seen_ack_) {
     host_seen_ack_ = seen;
@@ -145,7 +155,11 @@ void Firmware::tick() {
     laws_.reset();
     forced_off_ = forced_off_ + 1u;
   }
+  return energise;
+}
 
+// The law's volts for the next edge (every tick, so the delay line keeps time).
+inline float Firmware::evaluate_law_(bool fresh, uint64_t now_us) {
   LawInputs in;
   in.theta_rad = theta_edge_rad_;
   in.locked = tracker_.lock() == LockState::kLocked;
@@ -161,7 +175,13 @@ void Firmware::tick() {
   in.sample_t_us = cfg_.law.delay_axis ? t_sample + driver_.half_axis_us()
                                        : t_sample - driver_.half_axis_us();
   in.now_us = static_cast<uint32_t>(now_us);
-  float volts = laws_.evaluate(cfg_, in);  // every tick, so the delay line keeps time
+  in.sample_xy_us = driver_.xy_time_us();
+  return laws_.evaluate(cfg_, in);
+}
+
+// Clamp and calibrate into the next DAC code; 0 V and the amplifier off
+// unless energised and in a mode.
+inline void Firmware::drive_output_(float volts, bool energise) {
   const bool on = energise && cfg_.mode != Mode::kOff;
   if (!on) volts = 0.0f;
   float applied = 0.0f;
@@ -172,27 +192,41 @@ void Firmware::tick() {
     board_.set_amp_enable(on);
   }
   faults_for_events_ = supervisor_.active();
+}
 
-  if (cfg_.tele.decimation != 0) {
-    if (tele_countdown_ == 0) {
-      tele_countdown_ = cfg_.tele.decimation;
-      TickSnapshot snap;
-      snap.seq = 0;  // assigned by the queue
-      snap.tick = tick_count_;
-      snap.bx_ut = last_.bx_ut;
-      snap.by_ut = last_.by_ut;
-      snap.theta_rad = theta_edge_rad_;
-      snap.freq_hz = tracker_.freq_hz();
-      snap.lock = static_cast<uint8_t>(tracker_.lock());
-      snap.mode = static_cast<uint8_t>(cfg_.mode);
-      snap.v_cmd_v = v_cmd_v_;
-      snap.dac_code = next_code_;
-      snap.faults = supervisor_.active();
-      snap.tick_us = last_tick_us;
-      telemetry_.push(snap);
-    }
-    --tele_countdown_;
+// A snapshot for service() every tele.decimation ticks (a copy, no formatting).
+inline void Firmware::queue_telemetry_(uint32_t last_tick_us) {
+  if (cfg_.tele.decimation == 0) return;
+  if (tele_countdown_ == 0) {
+    tele_countdown_ = cfg_.tele.decimation;
+    TickSnapshot snap;
+    snap.seq = 0;  // assigned by the queue
+    snap.tick = tick_count_;
+    snap.bx_ut = last_.bx_ut;
+    snap.by_ut = last_.by_ut;
+    snap.theta_rad = theta_edge_rad_;
+    snap.freq_hz = tracker_.freq_hz();
+    snap.lock = static_cast<uint8_t>(tracker_.lock());
+    snap.mode = static_cast<uint8_t>(cfg_.mode);
+    snap.v_cmd_v = v_cmd_v_;
+    snap.dac_code = next_code_;
+    snap.faults = supervisor_.active();
+    snap.tick_us = last_tick_us;
+    telemetry_.push(snap);
   }
+  --tele_countdown_;
+}
+
+void Firmware::tick() {
+  adopt_pending_();
+  const uint64_t now_us = board_.now_us();
+  const uint32_t last_tick_us = board_.last_tick_us();
+  const bool fresh = read_sensor_(now_us);
+  predict_angle_(now_us);
+  const bool energise = supervise_(now_us, last_tick_us);
+  const float volts = evaluate_law_(fresh, now_us);
+  drive_output_(volts, energise);
+  queue_telemetry_(last_tick_us);
   ++tick_count_;
 }
 

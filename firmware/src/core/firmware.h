@@ -35,7 +35,6 @@ namespace meeso {
 
 class Firmware : private CommandTarget {
  public:
-  static const uint32_t kTickUs = 1000;
   static const uint32_t kRxBufferBytes = 256;  // power of two
 
   explicit Firmware(Board& board);
@@ -90,6 +89,14 @@ class Firmware : private CommandTarget {
   void reset_after_reply() { reset_after_tx_ = true; }
 
   void adopt_(const Config& next, bool clear_latched);
+  // The steps of tick(), in order.
+  void adopt_pending_();
+  bool read_sensor_(uint64_t now_us);  // true: a fresh sample arrived
+  void predict_angle_(uint64_t now_us);
+  bool supervise_(uint64_t now_us, uint32_t last_tick_us);  // true: the output may be energised
+  float evaluate_law_(bool fresh, uint64_t now_us);
+  void drive_output_(float volts, bool energise);
+  void queue_telemetry_(uint32_t last_tick_us);
   static uint32_t latency_us_for_(const Config& c);
   bool flush_tx_();          // true when nothing is left to send
   bool queue_line_();        // hands line_ to the link or keeps it pending

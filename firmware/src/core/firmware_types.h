@@ -1,6 +1,7 @@
-// Shared firmware types: fault bits, lock state and the per-tick telemetry
-// snapshot. Split from firmware.h so the parts (driver, tracker, supervisor,
-// telemetry) can use them while firmware.h composes those parts by value.
+// Shared firmware types: the per-tick telemetry snapshot, and through config.h
+// the contract's fault bits, lock states and tick period. Split from firmware.h
+// so the parts (driver, tracker, supervisor, telemetry) can use them while
+// firmware.h composes those parts by value.
 #ifndef MEESO_CORE_FIRMWARE_TYPES_H
 #define MEESO_CORE_FIRMWARE_TYPES_H
 
@@ -10,22 +11,8 @@
 
 namespace meeso {
 
-// Fault bits, reported in telemetry (`faults`) and status. One name each,
-// shared with the protocol docs and the host.
-enum FaultBits : uint32_t {
-  kFaultSensorNak = 1u << 0,      // sensor did not acknowledge (absent/unplugged)
-  kFaultSensorTimeout = 1u << 1,  // bus transaction timed out (stuck bus)
-  kFaultSensorStale = 1u << 2,    // no fresh sample within sup.stale_limit_ms
-  kFaultSensorWrongId = 1u << 3,  // the device at the address is not an MLX90393 as configured
-  kFaultSensorError = 1u << 4,    // status ERROR bit persisted
-  kFaultHostTimeout = 1u << 5,    // host silent longer than sup.host_timeout_ms
-  kFaultTickOverrun = 1u << 6,    // a tick did not finish before the next edge
-};
-static const uint32_t kSensorFaultMask = kFaultSensorNak | kFaultSensorTimeout |
-                                         kFaultSensorStale | kFaultSensorWrongId |
-                                         kFaultSensorError;
-
-enum class LockState : uint8_t { kNone = 0, kAcquiring = 1, kLocked = 2 };
+// The fault bits (FaultBits, kSensorFaultMask), LockState and kTickUs (the one
+// tick period of every part) come from the contract (contract_gen.h).
 
 // A snapshot of one tick, as telemetry carries it (see docs/protocol.md).
 struct TickSnapshot {

@@ -1,6 +1,6 @@
 #include "mlx90393_driver.h"
 
-#include "firmware.h"
+#include "firmware_types.h"
 #include "mlx90393_regs.h"
 
 namespace meeso {
@@ -27,11 +27,12 @@ bool same_sensor_config(const SensorConfig& a, const SensorConfig& b) {
 }  // namespace
 
 Mlx90393Driver::Mlx90393Driver()
-    : stale_limit_ms_(20),
+    : stale_limit_ms_(config_defaults().sup.stale_limit_ms),
       gain_(0),
       res_(0),
       period_ticks_(0),
       half_axis_us_(0),
+      xy_time_us_(0),
       state_(State::kStart),
       faults_(0),
       now_us_(0),
@@ -54,15 +55,13 @@ Mlx90393Driver::Mlx90393Driver()
       reinits_(0),
       not_ready_(0),
       errors_(0) {
-  // The documented defaults (docs/protocol.md), so a driver that is stepped
-  // before configure() still talks to a stock sensor sensibly.
-  cfg_.address = 0x0C;
-  cfg_.osr = 0;
-  cfg_.dig_filt = 2;
-  cfg_.range_ut = 5000.0f;
+  // The parameter table's defaults, so a driver that is stepped before
+  // configure() still talks to a stock sensor sensibly.
+  cfg_ = config_defaults().sensor;
   select_gain_res(cfg_.range_ut, &gain_, &res_);
   period_ticks_ = compute_period_ticks(cfg_);
   half_axis_us_ = mlx::tconvm_us(cfg_.osr, cfg_.dig_filt) / 2u;
+  xy_time_us_ = mlx::sm_time_us(cfg_.osr, cfg_.dig_filt, 0, mlx::kAxisXY);
 }
 
 bool Mlx90393Driver::select_gain_res(float range_ut, uint8_t* gain_sel, uint8_t* res_sel) {
@@ -100,6 +99,7 @@ bool Mlx90393Driver::plan(const SensorConfig& cfg, Plan* out) {
   select_gain_res(cfg.range_ut, &out->gain_sel, &out->res);
   out->period_ticks = compute_period_ticks(cfg);
   out->half_axis_us = mlx::tconvm_us(cfg.osr, cfg.dig_filt) / 2u;
+  out->xy_time_us = mlx::sm_time_us(cfg.osr, cfg.dig_filt, 0, mlx::kAxisXY);
   return true;
 }
 
@@ -117,6 +117,7 @@ bool Mlx90393Driver::apply(const Plan& p, uint16_t stale_limit_ms) {
   res_ = p.res;
   period_ticks_ = p.period_ticks;
   half_axis_us_ = p.half_axis_us;
+  xy_time_us_ = p.xy_time_us;
   // New settings reach the chip through a full initialisation; a faulted
   // driver keeps its retry schedule and uses them at the next attempt.
   if (state_ != State::kBackoff) state_ = State::kStart;

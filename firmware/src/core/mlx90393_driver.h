@@ -21,7 +21,7 @@
 //
 // Status checks on every response: RS (the chip reset: re-initialise), ERROR,
 // the mode bits (SM accepted; never BURST/WOC), D1:D0 against the expected
-// byte count. Faults map to kFaultSensor* (firmware.h):
+// byte count. Faults map to kFaultSensor* (the contract's fault bits):
 //   NAK                            -> kFaultSensorNak
 //   timeout or bus error           -> kFaultSensorTimeout (the bus itself misbehaves)
 //   register/test-pattern mismatch -> kFaultSensorWrongId
@@ -63,7 +63,6 @@ class Mlx90393Driver {
     kBackoff,     // faulted; retry at fault time + kRetryUs
   };
 
-  static const uint32_t kTickUs = 1000;       // the firmware tick the driver is stepped at
   static const uint32_t kResetWaitUs = 2000;  // after RT (A2: TY waits 2 ms; POR <= 1.6 ms)
   static const uint32_t kRetryUs = 50000;     // re-initialisation period after a fault
   static const uint32_t kReadyMarginUs = 10;  // read a little after the computed data-ready time
@@ -81,6 +80,7 @@ class Mlx90393Driver {
     uint8_t res;
     uint32_t period_ticks;
     uint32_t half_axis_us;  // half of one axis's conversion window (TCONVM / 2)
+    uint32_t xy_time_us;    // one X+Y single measurement from idle (datasheet SM time)
   };
 
   Mlx90393Driver();
@@ -103,6 +103,9 @@ class Mlx90393Driver {
   // X is measured this long before FieldSample::t_us and Y this long after: a
   // law that uses one axis alone (DELAY) dates it by its own window.
   uint32_t half_axis_us() const { return half_axis_us_; }
+  // One X+Y single measurement from idle: with a tick's pacing, the regular
+  // time between two samples (a law tells a gap from it).
+  uint32_t xy_time_us() const { return xy_time_us_; }
   float lsb_xy_ut() const;
   // The age bound actually applied: stale_limit_ms, but at least one sample
   // period plus one tick, so a slow OSR/DIG_FILT setting cannot fault on
@@ -139,6 +142,7 @@ class Mlx90393Driver {
   uint8_t res_;
   uint32_t period_ticks_;
   uint32_t half_axis_us_;
+  uint32_t xy_time_us_;
   State state_;
   uint32_t faults_;
 

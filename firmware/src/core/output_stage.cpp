@@ -19,15 +19,7 @@ int32_t clamp_code(int32_t c) {
 
 }  // namespace
 
-OutputConfig OutputStage::default_config_() {
-  OutputConfig c;
-  c.cal_code_a = 0;
-  c.cal_volts_a = -3.0f;
-  c.cal_code_b = kDacMaxCode;
-  c.cal_volts_b = 3.0f;
-  c.limit_v = kHardLimitV;
-  return c;
-}
+OutputConfig OutputStage::default_config_() { return config_defaults().out; }
 
 OutputStage::OutputStage() { configure(default_config_()); }
 

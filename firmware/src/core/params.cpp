@@ -8,107 +8,33 @@
 
 namespace meeso {
 
+// Every default is the contract's (MEESO_PARAMS); this is their one home in
+// the firmware: the driver and the output stage start from it too.
 Config config_defaults() {
   Config c;
   memset(&c, 0, sizeof c);  // padding too: configs are compared with memcmp in tests
-  c.mode = Mode::kOff;
-  c.sensor.address = 0x0C;
-  c.sensor.osr = 0;
-  c.sensor.dig_filt = 2;
-  c.sensor.range_ut = 5000.0f;
-  c.cal.offset_x_ut = 0.0f;
-  c.cal.offset_y_ut = 0.0f;
-  c.cal.w_xx = 0.001f;  // identity / 1000: a ~1 mT field maps to a unit-ish circle
-  c.cal.w_xy = 0.0f;
-  c.cal.w_yx = 0.0f;
-  c.cal.w_yy = 0.001f;
-  c.cal.zero_rad = 0.0f;
-  c.law.dc_voltage_v = 0.0f;
-  c.law.sine_amplitude_v = 3.0f;
-  c.law.sine_phase_deg = 0.0f;
-  c.law.sine_offset_v = 0.0f;
-  c.law.square_amplitude_v = 3.0f;
-  c.law.square_phase_deg = 270.0f;  // the paper's chosen phi = 3 pi / 2
-  c.law.square_duty = 0.5f;
-  c.law.delay_samples = 250;  // the paper's k (a quarter turn at 1 Hz)
-  c.law.delay_amplitude_v = 3.0f;
-  c.law.delay_axis = 1;
-  c.law.delay_invert = 0;
-  c.law.latency_ms = 0.0f;
-  c.out.cal_code_a = 0;
-  c.out.cal_volts_a = -3.0f;
-  c.out.cal_code_b = 4095;
-  c.out.cal_volts_b = 3.0f;
-  c.out.limit_v = 3.0f;
-  c.sup.stale_limit_ms = 20;
-  c.sup.host_timeout_ms = 0;
-  c.tele.decimation = 0;
+#define MEESO_X(name, type, unit, lo, hi, enums, count, store, field, ro, def_c, def_f, meaning) \
+  c.field = def_c;
+  MEESO_PARAMS(MEESO_X)
+#undef MEESO_X
   return c;
 }
 
 namespace {
 
-const char* const kModeNames[] = {"off", "dc", "sine", "square", "delay"};
-const char* const kAxisNames[] = {"x", "y"};
+#define MEESO_X(id, count, ...) const char* const id[count] = {__VA_ARGS__};
+MEESO_PARAM_ENUMS(MEESO_X)
+#undef MEESO_X
 
-#define MEESO_F(name, unit, lo, hi, field) \
-  { name, ParamType::kFloat, unit, lo, hi, NULL, 0, ParamStore::kF32, offsetof(Config, field), false }
-#define MEESO_I8(name, unit, lo, hi, field) \
-  { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU8, offsetof(Config, field), false }
-#define MEESO_I16(name, unit, lo, hi, field) \
-  { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU16, offsetof(Config, field), false }
-// The output calibration is read-only to `set`: a single point written alone
-// moves the 0 V code (a half-written calibration can put volts on the IPMC in
-// OFF). `outcal` writes all four in one change.
-#define MEESO_OUTCAL_F(name, unit, lo, hi, field) \
-  { name, ParamType::kFloat, unit, lo, hi, NULL, 0, ParamStore::kF32, offsetof(Config, field), true }
-#define MEESO_OUTCAL_I16(name, unit, lo, hi, field) \
-  { name, ParamType::kInt, unit, lo, hi, NULL, 0, ParamStore::kU16, offsetof(Config, field), true }
-
+// The output calibration (out.cal_*) is read-only to `set` (the contract's
+// readonly): a single point written alone moves the 0 V code (a half-written
+// calibration can put volts on the IPMC in OFF). `outcal` writes all four in one change.
 const ParamDesc kParams[] = {
-    {"mode", ParamType::kEnum, "-", 0.0f, 4.0f, kModeNames, 5, ParamStore::kMode, offsetof(Config, mode),
-     false},
-    MEESO_F("dc.voltage_v", "V", -3.0f, 3.0f, law.dc_voltage_v),
-    MEESO_F("sine.amplitude_v", "V", 0.0f, 3.0f, law.sine_amplitude_v),
-    MEESO_F("sine.phase_deg", "deg", -360.0f, 360.0f, law.sine_phase_deg),
-    MEESO_F("sine.offset_v", "V", -3.0f, 3.0f, law.sine_offset_v),
-    MEESO_F("square.amplitude_v", "V", 0.0f, 3.0f, law.square_amplitude_v),
-    MEESO_F("square.phase_deg", "deg", -360.0f, 360.0f, law.square_phase_deg),
-    MEESO_F("square.duty", "-", 0.0f, 1.0f, law.square_duty),
-    MEESO_I16("delay.samples", "tick", 1.0f, 2000.0f, law.delay_samples),
-    MEESO_F("delay.amplitude_v", "V", 0.0f, 3.0f, law.delay_amplitude_v),
-    {"delay.axis", ParamType::kEnum, "-", 0.0f, 1.0f, kAxisNames, 2, ParamStore::kU8,
-     offsetof(Config, law.delay_axis), false},
-    {"delay.invert", ParamType::kBool, "-", 0.0f, 1.0f, NULL, 0, ParamStore::kU8,
-     offsetof(Config, law.delay_invert), false},
-    MEESO_F("phase.latency_ms", "ms", 0.0f, 50.0f, law.latency_ms),
-    MEESO_F("cal.offset_x_ut", "uT", -100000.0f, 100000.0f, cal.offset_x_ut),
-    MEESO_F("cal.offset_y_ut", "uT", -100000.0f, 100000.0f, cal.offset_y_ut),
-    MEESO_F("cal.w_xx", "1/uT", -1.0f, 1.0f, cal.w_xx),
-    MEESO_F("cal.w_xy", "1/uT", -1.0f, 1.0f, cal.w_xy),
-    MEESO_F("cal.w_yx", "1/uT", -1.0f, 1.0f, cal.w_yx),
-    MEESO_F("cal.w_yy", "1/uT", -1.0f, 1.0f, cal.w_yy),
-    MEESO_F("cal.zero_rad", "rad", -6.2832f, 6.2832f, cal.zero_rad),
-    MEESO_OUTCAL_I16("out.cal_code_a", "code", 0.0f, 4095.0f, out.cal_code_a),
-    MEESO_OUTCAL_F("out.cal_volts_a", "V", -20.0f, 20.0f, out.cal_volts_a),
-    MEESO_OUTCAL_I16("out.cal_code_b", "code", 0.0f, 4095.0f, out.cal_code_b),
-    MEESO_OUTCAL_F("out.cal_volts_b", "V", -20.0f, 20.0f, out.cal_volts_b),
-    MEESO_F("out.limit_v", "V", 0.0f, 3.0f, out.limit_v),
-    MEESO_I8("sensor.address", "-", 12.0f, 31.0f, sensor.address),
-    MEESO_I8("sensor.osr", "-", 0.0f, 3.0f, sensor.osr),
-    MEESO_I8("sensor.dig_filt", "-", 0.0f, 7.0f, sensor.dig_filt),
-    MEESO_F("sensor.range_ut", "uT", 100.0f, 50000.0f, sensor.range_ut),
-    MEESO_I16("sup.stale_limit_ms", "ms", 2.0f, 1000.0f, sup.stale_limit_ms),
-    MEESO_I16("sup.host_timeout_ms", "ms", 0.0f, 60000.0f, sup.host_timeout_ms),
-    {"tele.rate_hz", ParamType::kInt, "Hz", 0.0f, 1000.0f, NULL, 0, ParamStore::kTeleRate,
-     offsetof(Config, tele.decimation), false},
+#define MEESO_X(name, type, unit, lo, hi, enums, count, store, field, ro, def_c, def_f, meaning) \
+  {name, ParamType::type, unit, lo, hi, enums, count, ParamStore::store, offsetof(Config, field), ro, def_f, meaning},
+    MEESO_PARAMS(MEESO_X)
+#undef MEESO_X
 };
-
-#undef MEESO_F
-#undef MEESO_I8
-#undef MEESO_I16
-#undef MEESO_OUTCAL_F
-#undef MEESO_OUTCAL_I16
 
 const size_t kParamCount = sizeof kParams / sizeof kParams[0];
 
@@ -126,15 +52,11 @@ bool name_equals(const char* a, const char* b, size_t blen) {
 
 const char* error_name(ErrorCode code) {
   switch (code) {
-    case ErrorCode::kOk: return "OK";
-    case ErrorCode::kUnknown: return "E_UNKNOWN";
-    case ErrorCode::kArg: return "E_ARG";
-    case ErrorCode::kRange: return "E_RANGE";
-    case ErrorCode::kBusy: return "E_BUSY";
-    case ErrorCode::kFault: return "E_FAULT";
-    case ErrorCode::kCrc: return "E_CRC";
-    case ErrorCode::kTooLong: return "E_TOOLONG";
-    case ErrorCode::kReadonly: return "E_READONLY";
+#define MEESO_X(id, name) \
+  case ErrorCode::id:     \
+    return name;
+    MEESO_ERRORS(MEESO_X)
+#undef MEESO_X
   }
   return "E_UNKNOWN";
 }
@@ -245,6 +167,15 @@ static void format_bound(const ParamDesc& d, float v, TextWriter& w) {
 
 void param_format_min(const ParamDesc& d, TextWriter& w) { format_bound(d, d.min, w); }
 void param_format_max(const ParamDesc& d, TextWriter& w) { format_bound(d, d.max, w); }
+
+void param_format_default(const ParamDesc& d, TextWriter& w) {
+  const int32_t i = static_cast<int32_t>(d.def);
+  if (d.type == ParamType::kEnum && i >= 0 && i < d.enum_count) {
+    w.put(d.enum_names[i]);
+  } else {
+    format_bound(d, d.def, w);
+  }
+}
 
 void param_format_allowed(const ParamDesc& d, TextWriter& w) {
   if (d.type == ParamType::kEnum) {

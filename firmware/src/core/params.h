@@ -1,7 +1,9 @@
 // The parameter table: every field of Config under its protocol name, in the
-// order of docs/protocol.md. One static const array of descriptors drives
-// `params`, `param <i>`, `get`, `set`, the mode commands' key=value arguments,
-// the host's enumeration and the docs, so a name or a range exists once.
+// order of the contract (firmware/contract/contract.toml, expanded from
+// MEESO_PARAMS in contract_gen.h). One static const array of descriptors drives
+// `params`, `param <i>`, `get`, `set` and the mode commands' key=value
+// arguments; the host's offline list and the docs come from the same contract,
+// so a name, a range or a default exists once.
 //
 // Setting works on a caller's *copy* of Config: parse, validate, apply into
 // the copy, then check the cross-field rules (config_check) on the copy. Only
@@ -18,18 +20,7 @@
 
 namespace meeso {
 
-// Protocol error codes (docs/protocol.md); kOk = success.
-enum class ErrorCode : uint8_t {
-  kOk = 0,
-  kUnknown = 1,
-  kArg = 2,
-  kRange = 3,
-  kBusy = 4,
-  kFault = 5,
-  kCrc = 6,
-  kTooLong = 7,
-  kReadonly = 8,
-};
+// ErrorCode (contract_gen.h) by name.
 const char* error_name(ErrorCode code);  // "E_RANGE", ...
 
 enum class ParamType : uint8_t { kFloat = 0, kInt = 1, kBool = 2, kEnum = 3 };
@@ -55,6 +46,8 @@ struct ParamDesc {
   ParamStore store;
   uint16_t offset;  // offsetof(Config, field)
   bool readonly;  // `set` refuses it (E_READONLY); out.cal_* go through `outcal`
+  float def;      // the default (enums: the value's index), as config_defaults() sets it
+  const char* meaning;  // one line, for `param <i>`
 };
 
 size_t param_count();
@@ -70,6 +63,7 @@ float param_get_float(const Config& cfg, const ParamDesc& d);
 void param_format_value(const Config& cfg, const ParamDesc& d, TextWriter& w);
 void param_format_min(const ParamDesc& d, TextWriter& w);  // enum: 0 (first index)
 void param_format_max(const ParamDesc& d, TextWriter& w);
+void param_format_default(const ParamDesc& d, TextWriter& w);  // as a value (enums: the name)
 // "[0,3]" for numbers, "off|dc|sine|square|delay" for enums, "0|1" for booleans.
 void param_format_allowed(const ParamDesc& d, TextWriter& w);
 

@@ -3,7 +3,7 @@
 #include <string.h>
 
 #include "crc16.h"
-#include "firmware.h"
+#include "firmware_types.h"
 #include "version.h"
 
 namespace meeso {
@@ -45,13 +45,13 @@ size_t tokenize(const char* s, size_t len, Token* out, size_t max, bool* too_man
   return n;
 }
 
-const char* lock_name(uint8_t lock) {
-  switch (lock) {
-    case 1: return "acquiring";
-    case 2: return "locked";
-    default: return "none";
-  }
-}
+const char* const kLockNames[] = {
+#define MEESO_X(id, name) name,
+    MEESO_LOCK_STATES(MEESO_X)
+#undef MEESO_X
+};
+
+const char* lock_name(uint8_t lock) { return lock < kLockStateCount ? kLockNames[lock] : kLockNames[0]; }
 
 // Builds one reply. Every path ends in ok() or err() exactly once.
 class Reply {
@@ -190,23 +190,28 @@ bool refuse_if_busy(Reply& r, CommandTarget& t) {
 struct ModeSpec {
   const char* command;
   Mode mode;
-  const char* prefix;           // parameter prefix of its keys ("sine.")
-  const char* const* shown;     // keys listed in the reply
-  size_t shown_count;
+  const char* prefix;  // parameter prefix of its keys ("sine."), "" when it takes none
+  const char* shown;   // keys listed in the reply, separated by spaces
 };
-
-const char* const kDcKeys[] = {"voltage_v"};
-const char* const kSineKeys[] = {"amplitude_v", "phase_deg", "offset_v"};
-const char* const kSquareKeys[] = {"amplitude_v", "phase_deg", "duty"};
-const char* const kDelayKeys[] = {"samples", "amplitude_v"};
 
 const ModeSpec kModes[] = {
-    {"off", Mode::kOff, "", NULL, 0},
-    {"dc", Mode::kDc, "dc.", kDcKeys, 1},
-    {"sine", Mode::kSine, "sine.", kSineKeys, 3},
-    {"square", Mode::kSquare, "square.", kSquareKeys, 3},
-    {"delay", Mode::kDelay, "delay.", kDelayKeys, 2},
+#define MEESO_X(id, name, prefix, keys) {name, Mode::id, prefix, keys},
+    MEESO_MODES(MEESO_X)
+#undef MEESO_X
 };
+
+// The next space-separated word of a key list at *p (advanced past it); false at the end.
+bool next_key(const char** p, const char** key, size_t* len) {
+  const char* s = *p;
+  while (*s == ' ') ++s;
+  if (*s == '\0') return false;
+  const char* e = s;
+  while (*e != '\0' && *e != ' ') ++e;
+  *key = s;
+  *len = static_cast<size_t>(e - s);
+  *p = e;
+  return true;
+}
 
 void cmd_mode(Reply& r, CommandTarget& t, const ModeSpec& m, const Token* tok, size_t n) {
   if (refuse_if_busy(r, t)) return;
@@ -217,7 +222,7 @@ void cmd_mode(Reply& r, CommandTarget& t, const ModeSpec& m, const Token* tok, s
   for (size_t i = 1; i < n; ++i) {
     const char* eq = static_cast<const char*>(memchr(tok[i].p, '=', tok[i].n));
     const char* key = tok[i].p;
-    size_t key_len;
+    size_t key_len = 0;
     const char* val;
     size_t val_len;
     if (eq) {
@@ -225,8 +230,8 @@ void cmd_mode(Reply& r, CommandTarget& t, const ModeSpec& m, const Token* tok, s
       val = eq + 1;
       val_len = tok[i].n - key_len - 1;
     } else if (m.mode == Mode::kDc && n == 2) {
-      key = kDcKeys[0];  // `dc 2.5`: the one positional form
-      key_len = strlen(key);
+      const char* keys = m.shown;
+      next_key(&keys, &key, &key_len);  // `dc 2.5`: the one positional form, for dc's one key
       val = tok[i].p;
       val_len = tok[i].n;
     } else {
@@ -247,11 +252,14 @@ void cmd_mode(Reply& r, CommandTarget& t, const ModeSpec& m, const Token* tok, s
   if (!check_candidate(r, cand)) return;
   t.post_change(cand, false);
   TextWriter& w = r.ok(m.command);
-  for (size_t k = 0; k < m.shown_count; ++k) {
+  const char* keys = m.shown;
+  const char* key;
+  size_t klen;
+  while (next_key(&keys, &key, &klen)) {
     memcpy(name, m.prefix, plen);
-    const size_t klen = strlen(m.shown[k]);
-    memcpy(name + plen, m.shown[k], klen + 1);
-    put_named(w, cand, name, m.shown[k]);
+    memcpy(name + plen, key, klen);
+    name[plen + klen] = '\0';
+    put_named(w, cand, name, name + plen);
   }
 }
 
@@ -343,6 +351,15 @@ void cmd_param(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   param_format_max(d, w);
   w.put(" value=");
   param_format_value(t.accepted_config(), d, w);
+  // Since protocol 1 was first released, appended (older hosts ignore keys they
+  // do not know): the default, read-only, and the meaning, which runs to the
+  // end of the line (docs/protocol.md).
+  w.put(" default=");
+  param_format_default(d, w);
+  w.put(" ro=");
+  w.put(d.readonly ? '1' : '0');
+  w.put(" meaning=");
+  w.put(d.meaning);
 }
 
 void cmd_stream(Reply& r, CommandTarget& t, const Token* tok, size_t n) {

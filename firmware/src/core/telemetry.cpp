@@ -41,29 +41,20 @@ bool TelemetryQueue::pop(TickSnapshot* out) {
   return true;
 }
 
+namespace {
+// One field of a frame per contract kind (MEESO_TELEMETRY_FIELDS).
+inline void put_field_u32(TextWriter& w, uint32_t v, unsigned) { w.put_u32(v); }
+inline void put_field_fixed(TextWriter& w, float v, unsigned digits) { w.put_fixed(v, digits); }
+inline void put_field_hex(TextWriter& w, uint32_t v, unsigned) { w.put_hex(v, 1); }
+}  // namespace
+
 void format_telemetry(const TickSnapshot& s, TextWriter& w) {
-  w.put("T ");
-  w.put_u32(s.seq);
-  w.put(' ');
-  w.put_u32(s.tick);
-  w.put(' ');
-  w.put_fixed(s.bx_ut, 1);
-  w.put(' ');
-  w.put_fixed(s.by_ut, 1);
-  w.put(' ');
-  w.put_fixed(s.theta_rad, 4);
-  w.put(' ');
-  w.put_fixed(s.freq_hz, 3);
-  w.put(' ');
-  w.put_u32(s.lock);
-  w.put(' ');
-  w.put_fixed(s.v_cmd_v, 4);
-  w.put(' ');
-  w.put_u32(s.dac_code);
-  w.put(' ');
-  w.put_hex(s.faults, 1);
-  w.put(' ');
-  w.put_u32(s.tick_us);
+  w.put('T');
+#define MEESO_X(member, kind, digits) \
+  w.put(' ');                         \
+  put_field_##kind(w, s.member, digits);
+  MEESO_TELEMETRY_FIELDS(MEESO_X)
+#undef MEESO_X
 }
 
 }  // namespace meeso

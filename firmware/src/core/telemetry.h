@@ -39,8 +39,8 @@ class TelemetryQueue {
   volatile uint32_t link_drops_;
 };
 
-// "T <seq> <tick> <bx_ut> <by_ut> <theta_rad> <freq_hz> <lock> <v_cmd_v> <dac_code> <faults> <tick_us>"
-// without the "*crc\r\n" (see finish_line in protocol.h).
+// "T <field> ...", the contract's telemetry fields in order (MEESO_TELEMETRY_FIELDS,
+// docs/protocol.md), without the "*crc\r\n" (see finish_line in protocol.h).
 void format_telemetry(const TickSnapshot& s, TextWriter& w);
 
 }  // namespace meeso

@@ -2,9 +2,10 @@
 #ifndef MEESO_CORE_VERSION_H
 #define MEESO_CORE_VERSION_H
 
+#include "contract_gen.h"  // kProtocolVersion: bump it in the contract on any incompatible wire change
+
 namespace meeso {
 
-static const unsigned kProtocolVersion = 1;  // bump on any incompatible wire change (docs/protocol.md)
 static const char kFirmwareVersion[] = "0.1.0";
 
 }  // namespace meeso

@@ -1,12 +1,10 @@
 #include "voltage_laws.h"
 
 #include "fastmath.h"
-#include "mlx90393_regs.h"
 
 namespace meeso {
 
 namespace {
-const uint32_t kTickUs = 1000;
 // A crossing is found when the sample after it arrives, 1-3 ms + up to a
 // sample period after the crossing; with a gap that is still under
 // kGapPeriods periods (below) this caps the ticks ever rewritten, so the
@@ -99,8 +97,7 @@ void VoltageLaws::delay_sample_(const Config& cfg, const LawInputs& in, float mi
   // Unsigned differences of the 32-bit clock are right across its wrap.
   const uint32_t dt_us = in.sample_t_us - t1;
   // At most 3 * (134070 + 1000) us (OSR 3, DIG_FILT 7) < 2^19.
-  const uint32_t gap_us =
-      kGapPeriods * (mlx::sm_time_us(cfg.sensor.osr, cfg.sensor.dig_filt, 0, mlx::kAxisXY) + kTickUs);
+  const uint32_t gap_us = kGapPeriods * (in.sample_xy_us + kTickUs);
   uint32_t tc_us = in.sample_t_us;
   if (dt_us <= gap_us) {
     // Linear interpolation; the signs differ, so v1 - v2 != 0 and the

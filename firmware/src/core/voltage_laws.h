@@ -32,6 +32,7 @@
 #include <stdint.h>
 
 #include "config.h"
+#include "firmware_types.h"
 
 namespace meeso {
 
@@ -43,6 +44,8 @@ struct LawInputs {
   bool sample_fresh;    // axis_field_ut is a sample that arrived this tick
   uint32_t sample_t_us;  // time the held sample stands for (low 32 bits of us)
   uint32_t now_us;       // this tick's time, same clock; its code goes out at now + 1 tick
+  uint32_t sample_xy_us;  // the sensor's X+Y measurement time (the driver's xy_time_us()):
+                          // with a tick it is the regular time between two samples
 };
 
 // k-tick delay line of bits (a bit per tick, not a float: 250 bytes for 2000).
