@@ -650,13 +650,13 @@ def write_tree(files: dict[str, str], root: Path) -> None:
         target.write_text(text, encoding="utf-8")
 
 
-def check(files: dict[str, str]) -> int:
+def check(files: dict[str, str], repo: Path = REPO) -> int:
     stale = []
     with tempfile.TemporaryDirectory(prefix="meeso-contract-") as tmp:
         write_tree(files, Path(tmp))
         for path in sorted(files):
             fresh = (Path(tmp) / path).read_text(encoding="utf-8")
-            old = REPO / path
+            old = repo / path
             committed = old.read_text(encoding="utf-8") if old.exists() else ""
             if fresh != committed:
                 stale.append(path)
@@ -682,15 +682,22 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--check", action="store_true", help="fail if a committed file is stale")
     ap.add_argument("--out", type=Path, help="write the generated files under this directory")
+    ap.add_argument(
+        "--repo",
+        type=Path,
+        default=REPO,
+        help="the repository to read and check (default: this one)",
+    )
     args = ap.parse_args(argv)
+    repo = args.repo.resolve()
     try:
-        files = render(load(), REPO)
+        files = render(load(repo / SOURCE_REL), repo)
     except (ContractError, KeyError, OSError) as exc:
         print(f"generate.py: {exc}", file=sys.stderr)
         return 2
     if args.check:
-        return check(files)
-    root = args.out or REPO
+        return check(files, repo)
+    root = args.out or repo
     write_tree(files, root)
     for path in sorted(files):
         print(f"wrote {root / path}" if args.out else f"generated {path}")

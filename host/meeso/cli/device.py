@@ -9,10 +9,11 @@ from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
+from .. import contract
 from ..errors import UsageError
 from ..ports import list_ports
 from ..protocol import Reply, fault_names
-from ..rig import OUTPUT_CAL_NAMES, Rig, Value
+from ..rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value
 from .common import EXIT_OK, connect, emit
 
 
@@ -133,22 +134,66 @@ def _restore(rig: Rig, path: Path) -> dict[str, Value]:
     return applied
 
 
+def _contract_table() -> list[ParamInfo]:
+    """The parameter table as the contract defines it (no board): value = the default."""
+    return [
+        ParamInfo(
+            index=spec.index,
+            name=spec.name,
+            type=spec.type,
+            unit=spec.unit,
+            min=bound_text(spec, spec.min),
+            max=bound_text(spec, spec.max),
+            value=spec.default,
+            default=spec.default,
+            readonly=spec.readonly,
+            meaning=spec.meaning,
+        )
+        for spec in contract.PARAMS
+    ]
+
+
+def bound_text(spec: contract.ParamSpec, value: float) -> str:
+    """A range bound as the device prints it (floats to 7 significant digits)."""
+    return f"{value:.7g}" if spec.type == "f" else str(int(value))
+
+
 def cmd_params(args: argparse.Namespace) -> int:
-    with connect(args) as rig:
+    if args.offline:
         if args.restore is not None:
-            applied = _restore(rig, Path(args.restore))
-            lines = [f"{n}={v}" for n, v in applied.items()] or ["nothing differed"]
-            emit(args, {"applied": applied}, "restored:\n  " + "\n  ".join(lines))
-            return EXIT_OK
-        table = rig.params()
+            raise UsageError("--restore needs a board; leave out --offline")
+        table = _contract_table()
+        source = "contract"
+    else:
+        with connect(args) as rig:
+            if args.restore is not None:
+                applied = _restore(rig, Path(args.restore))
+                lines = [f"{n}={v}" for n, v in applied.items()] or ["nothing differed"]
+                emit(args, {"applied": applied}, "restored:\n  " + "\n  ".join(lines))
+                return EXIT_OK
+            table = rig.params()
+        source = "device"
     if args.json:
-        emit(args, {"params": [asdict(p) for p in table]}, "")
+        emit(args, {"source": source, "params": [asdict(p) for p in table]}, "")
         return EXIT_OK
     width = max((len(p.name) for p in table), default=4)
-    print(f"{'#':>2}  {'name':<{width}}  type  {'unit':<4}  {'range':<22}  value")
+    value_col = "" if args.offline else f"  {'value':<8}"
+    print(
+        f"{'#':>2}  {'name':<{width}}  type  {'unit':<4}  {'range':<24}  {'default':<8}  "
+        f"ro{value_col}  meaning"
+    )
     for p in table:
-        rng = f"[{p.min}, {p.max}]"
-        print(f"{p.index:>2}  {p.name:<{width}}  {p.type:<4}  {p.unit:<4}  {rng:<22}  {p.value}")
+        spec = contract.PARAM_BY_NAME.get(p.name)
+        rng = "|".join(spec.values) if spec and spec.values else f"[{p.min}, {p.max}]"
+        default = p.default if p.default is not None else "?"
+        ro = "?" if p.readonly is None else ("y" if p.readonly else "-")
+        value = "" if args.offline else f"  {p.value:<8}"
+        print(
+            f"{p.index:>2}  {p.name:<{width}}  {p.type:<4}  {p.unit:<4}  {rng:<24}  {default:<8}  "
+            f"{ro:<2}{value}  {p.meaning}"
+        )
+    if args.offline:
+        print("(from the contract this host was built with; without --offline: from the board)")
     return EXIT_OK
 
 
@@ -263,12 +308,19 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     p = sub.add_parser(
         "params",
         parents=[common],
-        help="the parameter table with current values",
-        description="Save a rig's configuration with `meeso params --json > rig.json`; "
+        help="the parameter table: names, units, ranges, defaults, current values",
+        description="List the parameters with units, ranges, defaults and meanings: from the "
+        "board (with current values), or with --offline from the contract, no board needed. "
+        "Save a rig's configuration with `meeso params --json > rig.json`; "
         "`meeso params --restore rig.json` re-applies it (calibrations and settings, never the "
         "mode).",
     )
     p.add_argument("--restore", metavar="FILE.json", help="re-apply a saved `params --json` file")
+    p.add_argument(
+        "--offline",
+        action="store_true",
+        help="list the table from the contract (the firmware this host matches); no board",
+    )
     p.set_defaults(func=cmd_params)
 
     p = sub.add_parser("get", parents=[common], help="read one parameter")
