@@ -113,6 +113,12 @@ void stretch(meeso::Mode mode, uint32_t ticks) {
     in.locked = tracker.lock() == meeso::LockState::kLocked;
     in.have_sample = true;
     in.axis_field_ut = cfg.law.delay_axis ? last.by_ut : last.bx_ut;
+    // The rest of the inputs as Firmware::evaluate_law_ fills them (DELAY uses them).
+    in.sample_fresh = fresh;
+    const uint32_t t_sample = static_cast<uint32_t>(last.t_us);
+    in.sample_t_us = cfg.law.delay_axis ? t_sample + driver.half_axis_us() : t_sample - driver.half_axis_us();
+    in.now_us = static_cast<uint32_t>(now);
+    in.sample_xy_us = driver.xy_time_us();
     float volts = laws.evaluate(cfg, in);
     const uint32_t u4 = instr::now();
     if (!energise) volts = 0.0f;
