@@ -58,7 +58,7 @@ const char* error_name(ErrorCode code) {
     MEESO_ERRORS(MEESO_X)
 #undef MEESO_X
   }
-  return "E_UNKNOWN";
+  return error_name(ErrorCode::kUnknown);  // not a code: cannot come from the firmware itself
 }
 
 char param_type_char(ParamType t) {

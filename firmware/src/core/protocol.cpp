@@ -425,8 +425,10 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put(t.port_name());
 }
 
-const char kHelp[] =
-    "id status off dc sine square delay params param get set outcal stream clear ping reset help";
+// "id status off dc sine square delay params ...": the mode commands from the contract.
+#define MEESO_X(id, name, prefix, keys) name " "
+const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset help";
+#undef MEESO_X
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   const Token& c = tok[0];
