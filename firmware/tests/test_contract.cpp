@@ -40,6 +40,15 @@ std::string reply(BootTarget& t, const std::string& line) {
   return std::string(w.data(), w.size());
 }
 
+// The `param` reply for a name, from " name=" on.
+std::string param_reply(BootTarget& t, const char* name) {
+  const int i = param_find(name, strlen(name));
+  EXPECT_GE(i, 0) << name;
+  const std::string r = reply(t, "param " + std::to_string(i));
+  const size_t at = r.find(" name=");
+  return at == std::string::npos ? r : r.substr(at);
+}
+
 TEST(Contract, EveryDefaultIsWhatTheFirmwareBootsWith) {
   const Config c = config_defaults();
   for (size_t i = 0; i < param_count(); ++i) {
@@ -93,12 +102,11 @@ TEST(Contract, NamesAreTheDocumentedOnes) {
   EXPECT_EQ(1000u, kTickUs);
   EXPECT_EQ(2000u, kDelayMaxSamples);
   BootTarget t;
-  EXPECT_EQ(0u, reply(t, "param 0").find(
-                    "ok param index=0 name=mode type=e unit=- min=0 max=4 value=off default=off ro=0 "));
-  EXPECT_EQ(0u, reply(t, "param 10").find(
-                    "ok param index=10 name=delay.axis type=e unit=- min=0 max=1 value=y default=y ro=0 "));
-  EXPECT_EQ(0u, reply(t, "param 20").find("ok param index=20 name=out.cal_code_a type=i unit=code "
-                                          "min=0 max=4095 value=0 default=0 ro=1 meaning="));
+  // By name, not index: a parameter added to the contract shifts the indices.
+  EXPECT_EQ(0u, param_reply(t, "mode").find(" name=mode type=e unit=- min=0 max=4 value=off default=off ro=0 "));
+  EXPECT_EQ(0u, param_reply(t, "delay.axis").find(" name=delay.axis type=e unit=- min=0 max=1 value=y default=y ro=0 "));
+  EXPECT_EQ(0u, param_reply(t, "out.cal_code_a").find(" name=out.cal_code_a type=i unit=code min=0 max=4095 "
+                                                       "value=0 default=0 ro=1 meaning="));
   EXPECT_EQ(0u, reply(t, "sine").find("ok sine amplitude_v=3 phase_deg=0 offset_v=0*"));
   EXPECT_EQ(0u, reply(t, "delay").find("ok delay samples=250 amplitude_v=3*"));
 }
