@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
+from . import contract
 from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
     E_BUSY,
@@ -38,7 +39,8 @@ Value = int | float | str
 
 # The output calibration: read-only to `set` (one point alone moves the 0 V
 # code), written all four at once by `outcal` and remembered as one entry.
-OUTPUT_CAL_NAMES = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
+# In table order, which is `outcal`'s argument order: code_a, volts_a, code_b, volts_b.
+OUTPUT_CAL_NAMES = tuple(p.name for p in contract.PARAMS if p.name.startswith("out.cal_"))
 _OUTCAL_KEY = "outcal"
 
 
