@@ -564,7 +564,10 @@ def gen_doc_telemetry(c: Contract) -> str:
     lines = ["```", f"T {names}*crc", "```", "", "| field | format | meaning |", "|---|---|---|"]
     for t in c.telemetry:
         kind = t["kind"]
-        fmt = {"u32": "decimal", "hex": "hex"}.get(kind) or f"{t['digits']} decimals"
+        digits = int(t.get("digits", 0))
+        fmt = {"u32": "decimal", "hex": "hex"}.get(kind) or f"{digits} decimal" + "s" * (
+            digits != 1
+        )
         lines.append(f"| `{t['name']}` | {fmt} | {t['meaning']} |")
     return "\n".join(lines) + "\n"
 

@@ -27,9 +27,9 @@ enum class Mode : uint8_t {
 static const uint8_t kModeCount = 5;
 
 enum class LockState : uint8_t {
-  kNone = 0,  // no estimate (no samples, or a sensor fault)
-  kAcquiring = 1,  // samples arrive, the frequency is not yet trusted
-  kLocked = 2,  // angle and frequency tracked; SINE and SQUARE drive
+  kNone = 0,  // no estimate: no samples yet, or they stopped (sensor fault)
+  kAcquiring = 1,  // samples arrive; not yet enough of them, or the residual is too large
+  kLocked = 2,  // angle and rate tracked with a small residual; SINE and SQUARE drive only now
 };
 static const uint8_t kLockStateCount = 3;
 
