@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "crc16.h"
-#include "firmware_types.h"
 #include "version.h"
 
 namespace meeso {
