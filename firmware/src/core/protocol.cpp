@@ -424,7 +424,7 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put(t.port_name());
 }
 
-// "id status off dc sine square delay params ...": the mode commands from the contract.
+// id, status, the mode commands (from the contract), then the other commands.
 #define MEESO_X(id, name, prefix, keys) name " "
 const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset help";
 #undef MEESO_X
