@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
+from . import contract
 from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
     E_BUSY,
@@ -38,7 +39,8 @@ Value = int | float | str
 
 # The output calibration: read-only to `set` (one point alone moves the 0 V
 # code), written all four at once by `outcal` and remembered as one entry.
-OUTPUT_CAL_NAMES = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
+# In table order, which is `outcal`'s argument order: code_a, volts_a, code_b, volts_b.
+OUTPUT_CAL_NAMES = tuple(p.name for p in contract.PARAMS if p.name.startswith("out.cal_"))
 _OUTCAL_KEY = "outcal"
 
 
@@ -78,6 +80,11 @@ class ParamInfo:
     min: str
     max: str
     value: str
+    # Reported by firmware since the contract (`param <i>` ... default= ro= meaning=);
+    # None / "" from an older firmware that does not send them.
+    default: str | None = None
+    readonly: bool | None = None
+    meaning: str = ""
 
 
 def parse_value(text: str) -> Value:
@@ -437,6 +444,7 @@ class Rig:
         out = []
         for i in range(count):
             r = self.request(f"param {i}")
+            ro = r.values.get("ro")
             out.append(
                 ParamInfo(
                     index=r.get_int("index"),
@@ -446,6 +454,9 @@ class Rig:
                     min=r.text("min"),
                     max=r.text("max"),
                     value=r.text("value"),
+                    default=r.values.get("default"),
+                    readonly=None if ro is None else ro == "1",
+                    meaning=r.values.get("meaning", ""),
                 )
             )
         return out
