@@ -361,6 +361,11 @@ TEST(Firmware, HostTimeoutSwitchesOff) {
   EXPECT_LE(fabs(h.due.v_out()), kLsbV);
   EXPECT_EQ("ok get mode=off", h.request("get mode"));
   EXPECT_NE(0u, h.due.fw().faults_latched() & meeso::kFaultHostTimeout);
+  // The host is back (it just sent `get`): the output stays OFF until a new mode
+  // command, it does not come back by itself (docs/safety.md).
+  h.step(20);
+  EXPECT_LE(fabs(h.due.v_out()), kLsbV);
+  EXPECT_EQ(meeso::Mode::kOff, h.due.fw().config().mode);
 }
 
 TEST(Firmware, ResetRebootsWithANewBootIdAndDefaults) {

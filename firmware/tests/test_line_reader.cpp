@@ -57,6 +57,14 @@ TEST(LineReader, ExactlyMaxLengthIsAccepted) {
   EXPECT_EQ(0, o.too_long);
 }
 
+TEST(LineReader, OneByteOverTheMaximumIsTooLong) {
+  LineReader r;
+  const std::string s(meeso::kMaxLineLen + 1, 'x');
+  const Out o = feed(r, s + "\n");
+  EXPECT_EQ(1, o.too_long);
+  EXPECT_TRUE(o.lines.empty());
+}
+
 TEST(LineReader, OverlongLineIsReportedOnceAndDiscardedToItsEnd) {
   LineReader r;
   const std::string s(meeso::kMaxLineLen + 1, 'y');

@@ -1,7 +1,7 @@
 // The MLX90393 driver against the register-level emulator: configuration,
 // init sequence, pacing, timestamps, every fault and its recovery. Expected
-// numbers come from the facts sheet (/work/shared/facts/mlx90393-and-due.md,
-// A6/A7) and the I2C model (22.5 us per byte), worked by hand in comments.
+// numbers come from the MLX90393 datasheet (conversion times, permitted
+// OSR/DIG_FILT pairs: docs/firmware.md) and the I2C model (22.5 us per byte), worked by hand in comments.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -341,6 +341,50 @@ TEST(MlxDriverFault, StaleBoundFollowsTheSupervisorConfig) {
   const int t = r.ticks_to_fault(kFaultSensorStale, 300);
   EXPECT_GE(t, 99);
   EXPECT_LE(t, 103);
+}
+
+// The stale bound to the tick, on the simulated clock: the age runs from the
+// step that read the last changed X/Y pair (the test sees those pairs itself,
+// in the samples delivered), and "no fresh pair for longer than the limit"
+// means the fault is raised at the first step more than limit_ms after it:
+// limit + 1 ms with 1 ms steps, never at limit (not longer yet) nor later.
+void expect_stale_exactly_after(uint16_t limit_ms) {
+  Rig r;
+  ASSERT_TRUE(r.drv.configure(cfg_of(0, 2, 5000), limit_ms));
+  warm_up(r);
+  r.emul.set_fault(EmulFault::kStale, true);
+  bool have_pair = false;
+  int16_t px = 0, py = 0;
+  uint64_t last_fresh_step_us = 0;
+  int fresh_after_freeze = 0;
+  for (int i = 0; i < limit_ms + 50; ++i) {
+    const bool got = r.tick();
+    if (got && (!have_pair || r.last.raw_x != px || r.last.raw_y != py)) {
+      last_fresh_step_us = r.last_step_us;
+      ++fresh_after_freeze;
+      have_pair = true;
+      px = r.last.raw_x;
+      py = r.last.raw_y;
+    } else if (got) {
+      have_pair = true;
+    }
+    if (r.drv.faults() & kFaultSensorStale) break;
+  }
+  ASSERT_NE(r.drv.faults() & kFaultSensorStale, 0u) << "no stale fault within " << limit_ms + 50
+                                                      << " ticks";
+  // The first conversion after the freeze is still new data; the ones after repeat it.
+  ASSERT_GE(fresh_after_freeze, 1);
+  ASSERT_GT(last_fresh_step_us, 0u);
+  EXPECT_EQ(r.last_step_us - last_fresh_step_us, (limit_ms + 1u) * 1000u)
+      << "stale limit " << limit_ms << " ms: fault raised "
+      << (static_cast<double>(r.last_step_us) - static_cast<double>(last_fresh_step_us)) / 1000.0
+      << " ms after the step that read the last fresh pair";
+}
+
+TEST(MlxDriverFault, StaleFaultIsRaisedExactlyOneTickPastTheLimit) {
+  expect_stale_exactly_after(20);
+  expect_stale_exactly_after(7);
+  expect_stale_exactly_after(100);
 }
 
 TEST(MlxDriverFault, RmNeverReadyIsStale) {

@@ -190,6 +190,11 @@ TEST(OutputStage, RandomizedNeverExceedsTheLimit) {
       ASSERT_LE(std::fabs(v), 3.0 + 1e-5) << "code " << code << " cmd " << cmd;
       ASSERT_LE(std::fabs(v), std::max(limit, half_step) + 1e-5) << "code " << code;
       ASSERT_NEAR(applied, v, 1e-3 + 1e-5 * std::fabs(v));
+      // The volts the firmware reports for its code (v_cmd_v) are within the
+      // limit exactly, not only within float noise of it.
+      if (limit >= 2.0 * half_step) {
+        ASSERT_LE(std::fabs(applied), static_cast<float>(limit)) << "code " << code << " cmd " << cmd;
+      }
       if (std::isnan(cmd)) {
         ASSERT_EQ(code, s.zero_code());
       }

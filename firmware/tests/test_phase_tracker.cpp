@@ -104,6 +104,7 @@ struct TickRecord {
   float v_sine;
   double true_theta;
   float freq_hz;
+  float res_abs_rad;  // the tracker's smoothed |residual| after this tick's samples
 };
 
 double true_theta(const Scenario& s, double t) {
@@ -170,6 +171,7 @@ std::vector<TickRecord> run(const Scenario& s, PhaseTracker* tr_out = nullptr) {
     r.v_square = sq.evaluate(cfg, in);
     r.v_sine = sn.evaluate(cfg_sine, in);
     r.freq_hz = tr.freq_hz();
+    r.res_abs_rad = tr.mean_abs_residual_rad();
     out.push_back(r);
   }
   if (tr_out) *tr_out = tr;
@@ -457,6 +459,122 @@ TEST(PhaseTracker, NeverLocksOnNoise) {
   int locked = 0;
   for (const TickRecord& r : rec) locked += r.lock == LockState::kLocked;
   EXPECT_EQ(locked, 0);
+}
+
+// Lock hysteresis at high angle noise. Lock means SINE and SQUARE drive the
+// IPMC from the predicted angle, so it must be earned with a small residual
+// and kept through noise bursts: entering lock uses the strict threshold
+// (mean |residual| 0.15 rad), leaving it the loose one (0.35 rad). At 20 deg
+// RMS noise the mean |residual| sits between the two (~0.3 rad): a tracker
+// that entered lock on the loose threshold would lock there and flap, driving
+// the output from an angle tens of degrees off.
+struct LockHistory {
+  int locked_ticks = 0;
+  int entries = 0;  // transitions into kLocked
+  int exits = 0;    // transitions out of kLocked
+  double first_lock_s = -1;
+  double first_lock_res_rad = 0;  // tracker's mean |residual| at the first locked tick
+  double first_lock_err_rad = 0;  // predicted - true angle there
+  double worst_locked_err_rad = 0;
+};
+
+LockHistory lock_history(const std::vector<TickRecord>& rec) {
+  LockHistory h;
+  LockState prev = LockState::kNone;
+  for (const TickRecord& r : rec) {
+    const bool locked = r.lock == LockState::kLocked;
+    if (locked) {
+      ++h.locked_ticks;
+      h.worst_locked_err_rad = std::max(h.worst_locked_err_rad, std::fabs(r.err_rad));
+      if (h.first_lock_s < 0) {
+        h.first_lock_s = r.t_s;
+        h.first_lock_res_rad = r.res_abs_rad;
+        h.first_lock_err_rad = r.err_rad;
+      }
+    }
+    if (locked && prev != LockState::kLocked) ++h.entries;
+    if (!locked && prev == LockState::kLocked) ++h.exits;
+    prev = r.lock;
+  }
+  return h;
+}
+
+TEST(PhaseTracker, NeverLocksAtTwentyDegreesRmsAngleNoise) {
+  for (uint64_t seed = 1; seed <= 4; ++seed) {
+    Scenario s;
+    s.noise_deg = 20.0;
+    s.duration_s = 10.0;
+    s.seed = 300 + seed;
+    LockHistory h = lock_history(run(s));
+    std::printf("20 deg RMS noise, seed %d: %d locked ticks, %d lock entries, worst locked error "
+                "%.1f deg\n",
+                static_cast<int>(seed), h.locked_ticks, h.entries, h.worst_locked_err_rad * 180 / M_PI);
+    EXPECT_EQ(h.locked_ticks, 0) << "seed " << seed << ": locked " << h.entries
+                                 << " times, up to " << h.worst_locked_err_rad * 180 / M_PI
+                                 << " deg off while locked";
+  }
+}
+
+TEST(PhaseTracker, LockNeverFlapsAndStartsOnASmallResidual) {
+  const double noise_deg[] = {0.0, 2.0, 5.0, 8.0, 10.0, 12.0, 15.0, 20.0, 25.0, 30.0};
+  for (double nd : noise_deg) {
+    for (uint64_t seed = 1; seed <= 2; ++seed) {
+      Scenario s;
+      s.noise_deg = nd;
+      s.duration_s = 10.0;
+      s.seed = 500 + seed + static_cast<uint64_t>(nd * 10);
+      LockHistory h = lock_history(run(s));
+      std::printf("noise %4.1f deg seed %d: lock entries %d exits %d, first lock at %.3f s with "
+                  "mean |residual| %.3f rad and angle error %.2f deg; worst locked error %.2f deg\n",
+                  nd, static_cast<int>(seed), h.entries, h.exits, h.first_lock_s, h.first_lock_res_rad,
+                  h.first_lock_err_rad * 180 / M_PI, h.worst_locked_err_rad * 180 / M_PI);
+      // A constant-rate magnet: the lock is entered at most once and never left.
+      EXPECT_LE(h.entries, 1) << nd << " deg seed " << seed;
+      EXPECT_EQ(h.exits, 0) << nd << " deg seed " << seed;
+      if (h.entries > 0) {
+        // Entered on the strict threshold: the mean |residual| is below 0.15 rad.
+        EXPECT_LT(h.first_lock_res_rad, 0.15) << nd << " deg seed " << seed;
+      }
+    }
+  }
+}
+
+// The gain tables, indexed by the memory length: while the memory expands,
+// the alpha-beta recursion is the least-squares straight line through every
+// sample so far (equally spaced), so after each sample the angle at that
+// sample's time and the rate must equal that line's value and slope, here
+// computed directly in double precision. An off-by-one in the table index
+// (the gain of memory n - 1 used at memory n) leaves the first two samples
+// exact and gives the third sample's measurement instead of the fit.
+TEST(PhaseTracker, GainTableIndexIsTheMemoryLength) {
+  PhaseTracker tr;
+  const uint64_t t0_us = 7000000123ull;
+  const double dt_s = 0.002;
+  std::vector<double> ts, ys;
+  Rng rng{42};
+  for (int k = 0; k < 25; ++k) {
+    const double t = k * dt_s;
+    const double y = 0.4 + 6.0 * t + 0.03 * rng.gauss();  // ~1 Hz, 1.7 deg RMS of noise
+    ts.push_back(t);
+    ys.push_back(y);
+    tr.on_sample(static_cast<float>(y), t0_us + static_cast<uint64_t>(k) * 2000u);
+    if (k < 1) continue;
+    // Least-squares line y = a + b t through samples 0..k.
+    double st = 0, sy = 0, stt = 0, sty = 0;
+    for (size_t i = 0; i < ts.size(); ++i) {
+      st += ts[i];
+      sy += ys[i];
+      stt += ts[i] * ts[i];
+      sty += ts[i] * ys[i];
+    }
+    const double n = static_cast<double>(ts.size());
+    const double b = (n * sty - st * sy) / (n * stt - st * st);
+    const double a = (sy - b * st) / n;
+    const double fit_now = a + b * t;
+    const double got = tr.predict_rad(t0_us + static_cast<uint64_t>(k) * 2000u);
+    EXPECT_NEAR(wrap_pi_d(got - fit_now), 0.0, 2e-5) << "after sample " << k + 1;
+    EXPECT_NEAR(tr.omega_rad_per_s(), b, 2e-3) << "after sample " << k + 1;
+  }
 }
 
 TEST(PhaseTracker, LatencyCompensationPredictsAhead) {

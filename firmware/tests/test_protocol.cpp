@@ -150,6 +150,7 @@ TEST(Protocol, ModeCommandValidatesEveryKeyBeforeApplyingAny) {
   EXPECT_TRUE(starts(run(t, "dc 1 2"), "err 2 E_ARG "));
   EXPECT_TRUE(starts(run(t, "dc 4"), "err 3 E_RANGE dc.voltage_v=4 allowed [-3,3]"));
   EXPECT_TRUE(starts(run(t, "off now"), "err 2 E_ARG "));
+  EXPECT_EQ("err 2 E_ARG off takes no arguments", run(t, "off amplitude_v=1"));
   EXPECT_TRUE(starts(run(t, "delay samples=0"), "err 3 E_RANGE delay.samples=0 allowed [1,2000]"));
   EXPECT_EQ(0, memcmp(&before, &t.cfg, sizeof before));
   EXPECT_EQ(0, t.posts);

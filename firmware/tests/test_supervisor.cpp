@@ -46,6 +46,10 @@ TEST(Supervisor, EachSensorFaultDeEnergisesInTheSameStepAndLatches) {
     EXPECT_EQ(s.active(), b);
     EXPECT_EQ(s.latched(), b);
     EXPECT_EQ(s.raised(), b);
+    // Still active a step later: raised() names only faults new in this step.
+    EXPECT_FALSE(s.step(c, b, 2500, 0, false)) << b;
+    EXPECT_EQ(s.raised(), 0u) << b;
+    EXPECT_EQ(s.cleared(), 0u) << b;
     // Healthy again: output resumes, mode untouched, latch stays until clear.
     EXPECT_TRUE(s.step(c, 0, 3000, 0, false));
     EXPECT_EQ(s.active(), 0u);

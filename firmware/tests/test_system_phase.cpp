@@ -213,6 +213,37 @@ TEST(SystemPhase, RelocksAfterAFrequencyStep) {
   }
 }
 
+// A new calibration moves theta (here cal.zero_rad by 1.5 rad): the tracker
+// must start over rather than stay locked and slew, so that no locked tick
+// drives SQUARE from an angle that belongs to the old calibration. Every locked
+// tick after the change has theta within 10 deg of the magnet angle under the
+// new calibration, and the lock is back within 1.5 turns.
+TEST(SystemPhase, ACalibrationChangeRestartsTheLock) {
+  Rig r(1.0);
+  r.calibrate();
+  ASSERT_TRUE(r.h.request("square").find("ok square") == 0);
+  ASSERT_GE(r.ticks_to_lock(4000), 0);
+  r.h.step(500);
+  const double shift_rad = 1.5;
+  char line[64];
+  snprintf(line, sizeof line, "set cal.zero_rad %.6f", shift_rad);
+  ASSERT_EQ(0u, r.h.request(line).find("ok set cal.zero_rad="));
+  int locked_ticks = 0;
+  double worst_locked_deg = 0.0;
+  for (int i = 0; i < 1500; ++i) {
+    r.h.step();
+    if (r.h.due.fw().lock() != meeso::LockState::kLocked) continue;
+    ++locked_ticks;
+    const double err = wrap_pi_d(r.h.due.fw().theta_rad() - (r.src.angle_at(r.now_us()) + shift_rad));
+    worst_locked_deg = std::max(worst_locked_deg, fabs(err) / kDeg);
+  }
+  printf("[figures] cal.zero_rad +%.1f rad while locked: %d locked ticks in the next 1.5 turns, worst theta "
+         "error while locked %.1f deg\n",
+         shift_rad, locked_ticks, worst_locked_deg);
+  EXPECT_GT(locked_ticks, 0) << "not locked again within 1.5 turns";
+  EXPECT_LE(worst_locked_deg, 10.0);
+}
+
 // The samples the firmware saw (moment, Y field), in order.
 struct SampleLog {
   std::vector<double> t_ms, by_ut;
