@@ -3,9 +3,13 @@
 Compared tick by tick at the DAC edges: Eq. 11 is evaluated on the magnet
 angle at each edge time ((n + 2) ms for frame n) and every edge of the
 firmware's output must lie within one tick of Eq. 11's, with no extra edge.
-The one tick is the DAC's resolution: the firmware places each crossing between
-two sensor samples, and at exactly 1 Hz from angle 0 every Eq. 11 edge falls on a
-tick, a tie the DAC resolves to that tick or the next.
+On the bench the magnet starts half a tick of angle past 0, so no Eq. 11 edge
+falls on a tick (at exactly 1 Hz from angle 0 every one would: a tie the DAC may
+resolve to that tick or the next) and every edge must land on exactly the tick
+Eq. 11 puts it: zero ticks of error. On a rig the reference is the sensor
+stream's own angle, which lags by the age of the latest sample
+(`reference_slack_ticks`), and the magnet's start angle is unknown: one tick
+plus that slack.
 Time base: 1 kHz telemetry, one frame per tick (a gap fails the test).
 """
 
@@ -14,11 +18,13 @@ from __future__ import annotations
 import math
 
 import pytest
+from meeso_sim.bench_model import BenchModel
 
-from .support.dut import Dut
+from .conftest import DutFactory
 from .support.phase import reference
 
 K_SAMPLES = 250
+HALF_TICK_AT_1HZ_RAD = 2 * math.pi * 0.0005
 
 
 def _edges(levels: list[bool], ticks: list[int]) -> list[tuple[int, bool]]:
@@ -27,7 +33,8 @@ def _edges(levels: list[bool], ticks: list[int]) -> list[tuple[int, bool]]:
 
 @pytest.mark.rig_magnet
 @pytest.mark.rig_ipmc
-def test_delay_law_at_1hz_matches_eq11_at_three_halves_pi(dut: Dut) -> None:
+def test_delay_law_at_1hz_matches_eq11_at_three_halves_pi(dut_factory: DutFactory) -> None:
+    dut = dut_factory(BenchModel(1.0, angle_offset_rad=HALF_TICK_AT_1HZ_RAD))
     dut.apply_geometry_calibration()
     dut.rig.delay(samples=K_SAMPLES, amplitude_v=3.0)
     rec = dut.record(3000, skip_ticks=K_SAMPLES + 50)
@@ -44,7 +51,9 @@ def test_delay_law_at_1hz_matches_eq11_at_three_halves_pi(dut: Dut) -> None:
     assert len(got_edges) == len(want_edges), "the DELAY output has extra or missing edges"
     for (tw, rise_w), (tg, rise_g) in zip(want_edges, got_edges, strict=True):
         assert rise_w == rise_g
-        slack = 1 + dut.reference_slack_ticks
-        assert abs(tg - tw) <= slack, f"edge at tick {tg}, Eq. 11 puts it at {tw}"
+        slack = 0 if dut.is_bench else 1 + dut.reference_slack_ticks
+        assert abs(tg - tw) <= slack, (
+            f"edge at tick {tg}, Eq. 11 puts it at {tw} (allowed: {slack} ticks)"
+        )
     # levels: exactly 0 V and 3 V (the 0 V code of the default calibration is 0.7 mV)
     assert {round(f.v_cmd_v, 2) for f in rec.frames} == {0.0, 3.0}

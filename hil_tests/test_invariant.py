@@ -58,7 +58,6 @@ class Run:
     tick: int = 0
     rx: bytes = b""
     frames: int = 0
-    checking: bool = True
     codes: list[np.ndarray] = field(default_factory=list)
 
     def steps(self, n: int) -> None:
@@ -68,8 +67,6 @@ class Run:
         self.tick += n
         assert dac is not None and vcmd is not None
         self.check_telemetry()
-        if not self.checking:
-            return
         self.codes.append(dac)
         worst_cmd = float(np.max(np.abs(vcmd)))
         assert worst_cmd <= LIMIT_V + 1e-6, f"v_cmd {worst_cmd} V"
@@ -131,7 +128,6 @@ def _start(amp: Amplifier, calibrate: bool) -> Run:
         run.steps(2)
     run.send("stream 1000")
     run.steps(300)  # lock at 1 Hz
-    run.checking = True
     return run
 
 

@@ -11,6 +11,8 @@ step overwrites anything a killed run left behind. Only the test binary and the 
 NativeAbi tests load are rebuilt (`ninja meeso_tests meeso_native`: the mutated object and two
 links). Prints one line per mutation, a score per source file and in total, and each survivor
 with a hint of what else fails.
+With --then CMD the mutant is judged by CMD instead (for example a hil_tests file, which
+loads the mutant through MEESO_NATIVE_LIB).
 Exit status: 0 when every mutation applied and built, 2 when an entry is stale (its pattern
 not found the expected number of times, or the mutant does not compile): fix the list.
 """
@@ -131,7 +133,7 @@ class Workspace:
         return run(cmd, TEST_TIMEOUT_S)
 
 
-def apply_one(ws: Workspace, m: Mutation) -> Outcome:
+def apply_one(ws: Workspace, m: Mutation, then: str | None = None) -> Outcome:
     t0 = time.monotonic()
     path = ws.src / m.file
     original = path.read_text()
@@ -144,6 +146,13 @@ def apply_one(ws: Workspace, m: Mutation) -> Outcome:
         if rc != 0:
             err = [x for x in out.splitlines() if "error" in x][:2]
             return Outcome(m, "stale", "mutant does not compile: " + " | ".join(err), 0)
+        if then:  # another test of the mutant, through the library it loads
+            env = dict(os.environ, MEESO_NATIVE_LIB=str(ws.build / "libmeeso_native.so"))
+            p = subprocess.run(then, shell=True, env=env, capture_output=True, text=True)
+            tail = " | ".join((p.stdout + p.stderr).strip().splitlines()[-4:])
+            status = "killed" if p.returncode != 0 else "survived"
+            detail = f"`{then}` exit {p.returncode}: {tail}"
+            return Outcome(m, status, detail, time.monotonic() - t0)
         rc, out = ws.test(m.tests)
         if re.search(r"\] 0 tests from", out):
             return Outcome(m, "stale", f"the filter {m.tests!r} selects no test", 0)
@@ -171,6 +180,12 @@ def main() -> int:
     ap.add_argument("--only", default="", help="comma-separated mutation ids")
     ap.add_argument("--list", action="store_true", help="print the mutations and exit")
     ap.add_argument("--verbose", action="store_true", help="print each kill's failure message")
+    ap.add_argument(
+        "--then",
+        metavar="CMD",
+        help="instead of the named gtests, run this shell command on each mutant, with "
+        "MEESO_NATIVE_LIB pointing at the mutant's libmeeso_native.so (killed = non-zero exit)",
+    )
     args = ap.parse_args()
     chosen = MUTATIONS
     if args.only:
@@ -204,7 +219,7 @@ def main() -> int:
     outcomes: list[Outcome] = []
     try:
         for m in sorted(chosen, key=lambda x: x.file):  # one file at a time: fewer rebuilds
-            o = apply_one(ws, m)
+            o = apply_one(ws, m, args.then)
             outcomes.append(o)
             line = f"{o.status.upper():9s} {m.id:32s} {o.seconds:5.1f} s"
             if o.status != "killed" or args.verbose:

@@ -97,6 +97,37 @@ def analyse_square(
     )
 
 
+def analyse_sine(
+    frames: Sequence[TelemetryFrame], angle_at: AngleAt, phase_deg: float, offset_v: float = 0.0
+) -> PhaseReport:
+    """theta error and the error of every zero crossing of the sine around its offset, in
+    degrees of magnet angle.
+
+    Eq. 10: V = offset + A sin(theta + phi), so V rises through the offset where
+    wrap(theta + phi) = 0 and falls through it at pi. A crossing is seen at the first
+    frame past the offset; the true crossing lies within the tick before it, so the
+    error is measured half a tick earlier, as for the square's edges."""
+    phi = math.radians(phase_deg)
+    locked = [f for f in frames if f.lock == 2]
+    theta_err = [math.degrees(wrap_pi(f.theta_rad - angle_at(f.tick))) for f in locked]
+    crossings: list[float] = []
+    for prev, f in itertools.pairwise(locked):
+        if f.tick != prev.tick + 1:
+            continue
+        above_prev, above = prev.v_cmd_v >= offset_v, f.v_cmd_v >= offset_v
+        if above_prev == above:
+            continue
+        a = 0.5 * (angle_at(prev.tick) + angle_at(f.tick)) + phi
+        target = 0.0 if above else math.pi
+        crossings.append(math.degrees(wrap_pi(a - target)))
+    return PhaseReport(
+        theta_rms_deg=rms(theta_err),
+        theta_max_deg=max((abs(e) for e in theta_err), default=math.nan),
+        edge_errors_deg=crossings,
+        locked_frames=len(locked),
+    )
+
+
 def first_locked_tick(frames: Sequence[TelemetryFrame]) -> int | None:
     for f in frames:
         if f.lock == 2:

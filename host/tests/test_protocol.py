@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import binascii
 import contextlib
+import re
 
 import pytest
 from hypothesis import given, settings
@@ -189,19 +191,12 @@ def test_fault_names() -> None:
 
 
 # --------------------------------------------------------------- properties ---
-@settings(max_examples=400, deadline=None)
-@given(st.binary(max_size=200))
-def test_random_bytes_raise_only_malformed(data: bytes) -> None:
-    with contextlib.suppress(MalformedLine):
-        parse_line(data)
-
-
-@settings(max_examples=400, deadline=None)
-@given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=100))
-def test_random_text_with_valid_crc_raises_only_malformed(text: str) -> None:
-    # A valid CRC gets garbage past the integrity check into the field parsers.
-    with contextlib.suppress(MalformedLine):
-        parse_line(with_crc(text) + "\r\n")
+def _carries_its_crc(data: bytes) -> bool:
+    """Written from docs/protocol.md, not from the codec: ASCII, then `*` and 4 hex digits
+    (either case) that are the CRC-16/CCITT-FALSE of everything before that `*`, then only
+    line terminators."""
+    m = re.fullmatch(rb"([\x00-\x7f]*)\*([0-9A-Fa-f]{4})[\r\n]*", data)
+    return m is not None and int(m[2], 16) == binascii.crc_hqx(m[1], 0xFFFF)
 
 
 _GOOD = [
@@ -210,6 +205,49 @@ _GOOD = [
     "! boot proto=1 fw=0.1.0 build=x boot=00000001 board=native",
     "@3 err 2 E_ARG dc needs a number",
 ]
+_HEX4 = st.text(alphabet="0123456789ABCDEFabcdef", min_size=4, max_size=4)
+_ENDS = st.sampled_from([b"", b"\n", b"\r\n", b"\r"])
+# Plain random bytes mostly die at the ASCII check; random ASCII glued to a `*`, four hex
+# digits and a terminator reaches the CRC comparison; a well-formed device line with a random
+# CRC would parse if the CRC were not checked.
+_RANDOM_LINES = st.one_of(
+    st.binary(max_size=200),
+    st.builds(
+        lambda body, crc, end: body + b"*" + crc.encode() + end,
+        st.binary(max_size=120).map(lambda b: bytes(c & 0x7F for c in b)),
+        _HEX4,
+        _ENDS,
+    ),
+    st.builds(
+        lambda body, crc, end: body.encode() + b"*" + crc.encode() + end,
+        st.sampled_from(_GOOD),
+        _HEX4,
+        _ENDS,
+    ),
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(_RANDOM_LINES)
+def test_random_bytes_raise_only_malformed(data: bytes) -> None:
+    """Random bytes: either MalformedLine with a reason for a person, or (only for a line
+    that carries its own valid CRC, which random bytes almost never do) a parsed line. Any
+    other exception fails the test by itself."""
+    try:
+        parsed = parse_line(data)
+    except MalformedLine as exc:
+        assert exc.reason, f"MalformedLine without a reason for {data!r}"
+        assert "malformed line" in str(exc)
+        return
+    assert _carries_its_crc(data), f"{data!r} has no valid *crc but parsed as {parsed!r}"
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=100))
+def test_random_text_with_valid_crc_raises_only_malformed(text: str) -> None:
+    # A valid CRC gets garbage past the integrity check into the field parsers.
+    with contextlib.suppress(MalformedLine):
+        parse_line(with_crc(text) + "\r\n")
 
 
 @settings(max_examples=400, deadline=None)
