@@ -18,7 +18,7 @@ APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 qemu-system-arm clang libclang-rt-14-dev python3-venv git
 
 .PHONY: help setup apt venv native native-san test test-native test-python test-hil fuzz lint \
-        target-test target-bench bench demo soak firmware flash clean
+        target-test target-bench bench demo soak mutate firmware flash clean
 
 help:
 	@echo "make setup         install Debian packages + .venv (idempotent)"
@@ -28,6 +28,7 @@ help:
 	@echo "make target-bench  instructions per tick, flash and RAM of the core on Cortex-M3"
 	@echo "make bench         protocol round trip, host CPU, simulator sweep timings"
 	@echo "make soak DURATION=600   long 1 kHz telemetry soak on the virtual bench"
+	@echo "make mutate        mutation scores: planted bugs in the firmware core, mutmut on the Python laws"
 	@echo "make firmware / make flash PORT=/dev/ttyACM0   (needs arduino-cli + the SAM core; a board)"
 
 # ---------------------------------------------------------------- setup -----
@@ -103,6 +104,11 @@ bench: setup
 
 soak: setup
 	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) --timeout $$(( $(DURATION) + 300 )) -s
+
+# Not part of `make test`: ~15 min on 2 cores. Both work on copies under build/mutate/.
+mutate: venv native
+	nice $(PY) firmware/tools/mutate_core.py --work $(BUILD)/mutate/core
+	nice $(PY) host/tools/mutate_python.py --work $(BUILD)/mutate/python --max-children $(JOBS)
 
 demo: setup
 	$(PY) -m meeso.demo --out $(BUILD)/demo --trials 5

@@ -11,11 +11,14 @@ value within what the sine moves in one tick.
 
 from __future__ import annotations
 
+import dataclasses as dc
+
 import numpy as np
 import pytest
-from meeso_sim.controllers import LawSpec, run_ideal
+from meeso_sim.controllers import ControlTrace, LawSpec, run_ideal
 from meeso_sim.experiments import DEFAULT_PHASES_DEG, scenarios_for
 from meeso_sim.magnet import FrequencySchedule
+from meeso_sim.params import DEFAULT, SimParams
 
 TICK_S = 0.001
 AMPLITUDE_V = 3.0
@@ -102,3 +105,108 @@ def test_ideal_sine_is_eq10(phase_deg: float, f_hz: float) -> None:
     worst = float(np.max(np.abs(v - want)))
     assert worst <= one_tick_v, f"{what}: {worst:.3f} V from Eq. 10 (one tick is {one_tick_v:.3f})"
     _assert_same_crossings(_crossings(v, 0.0), _crossings(want, 0.0), what)
+
+
+# ------------------------------------------------ the other laws and the trace itself ---
+def _trace(spec: LawSpec, params: SimParams = DEFAULT) -> tuple[np.ndarray, ControlTrace]:
+    t = np.arange(0.0, 3.0, TICK_S)
+    sched = FrequencySchedule(1.0)
+    true = np.ascontiguousarray(np.broadcast_to(sched.angle_rad(t), (2, len(t))))
+    return t, run_ideal(spec, t, sched, true, params)
+
+
+def _assert_trace(t: np.ndarray, tr: ControlTrace) -> None:
+    """Two trials on the tick grid; the ideal controller feeds the IPMC directly."""
+    assert tr.t_s is t
+    assert tr.v_act_v.shape == (2, len(t)) and tr.v_act_v.dtype == np.float64
+    np.testing.assert_array_equal(tr.v_cmd_v, tr.v_act_v)
+    assert tr.dac_code is None
+
+
+def test_off_is_zero_volts() -> None:
+    t, tr = _trace(LawSpec("off"))
+    _assert_trace(t, tr)
+    assert not np.any(tr.v_act_v)
+
+
+@pytest.mark.parametrize(("dc_v", "want_v"), [(2.0, 2.0), (-1.25, -1.25), (5.0, 3.0), (-7.0, -3.0)])
+def test_dc_is_the_constant_within_three_volts(dc_v: float, want_v: float) -> None:
+    t, tr = _trace(LawSpec("dc", dc_voltage_v=dc_v))
+    _assert_trace(t, tr)
+    assert np.all(tr.v_act_v == want_v)
+
+
+@pytest.mark.parametrize(("amplitude_v", "offset_v"), [(2.0, 0.5), (3.0, 1.0), (3.0, -1.0)])
+def test_sine_adds_its_offset_and_is_clipped_at_three_volts(
+    amplitude_v: float, offset_v: float
+) -> None:
+    """Eq. 10 with the firmware's offset (docs/protocol.md), never beyond ±3 V (the IPMC's
+    limit, docs/safety.md)."""
+    t, tr = _trace(LawSpec("sine", amplitude_v=amplitude_v, phase_deg=90.0, offset_v=offset_v))
+    _assert_trace(t, tr)
+    want = np.clip(offset_v + amplitude_v * np.sin(2 * np.pi * t + np.pi / 2), -3.0, 3.0)
+    one_tick_v = amplitude_v * 2 * np.pi * TICK_S
+    assert float(np.max(np.abs(tr.v_act_v[0] - want))) <= one_tick_v
+    assert float(np.max(tr.v_act_v)) == pytest.approx(min(3.0, offset_v + amplitude_v), abs=1e-4)
+    assert float(np.min(tr.v_act_v)) == pytest.approx(max(-3.0, offset_v - amplitude_v), abs=1e-4)
+
+
+def test_square_duty_is_the_high_fraction_of_a_turn() -> None:
+    """The firmware's duty (docs/protocol.md): high while (θ + φ) mod 2π < duty · 2π."""
+    duty, amp = 0.25, 2.5
+    t, tr = _trace(LawSpec("square", amplitude_v=amp, phase_deg=270.0, duty=duty))
+    _assert_trace(t, tr)
+    v = tr.v_act_v[0]
+    assert set(np.round(v, 9)) == {0.0, amp}
+
+    def law(tt: np.ndarray) -> np.ndarray:
+        frac = np.mod(2 * np.pi * tt + 1.5 * np.pi, 2 * np.pi) / (2 * np.pi)
+        return np.where(frac < duty, amp, 0.0)
+
+    window = np.stack([law(t + d) for d in (-TICK_S, 0.0, TICK_S)])
+    assert np.all(np.any(np.abs(window - v) < 1e-9, axis=0))
+    assert np.mean(v > 0) == pytest.approx(duty, abs=0.002)
+
+
+def test_delay_starts_low_and_has_two_levels() -> None:
+    k, amp = 250, 2.0
+    t, tr = _trace(LawSpec("delay", amplitude_v=amp, delay_samples=k))
+    _assert_trace(t, tr)
+    assert not np.any(tr.v_act_v[:, :k]), "the delay line is empty for the first k ticks"
+    assert set(np.round(tr.v_act_v[0, k:], 9)) == {0.0, amp}
+
+
+def test_delay_thresholds_at_this_sensors_midpoint() -> None:
+    """A sensor with another background field (the Y offset 150 µT higher) still gives
+    Eq. 11 at φ = 3π/2 within one tick: the threshold is that sensor's midpoint."""
+    bg = DEFAULT.sensor.background_ut
+    params = dc.replace(
+        DEFAULT, sensor=dc.replace(DEFAULT.sensor, background_ut=(bg[0], bg[1] + 150.0, bg[2]))
+    )
+    t, tr = _trace(LawSpec("delay"), params)
+    v = tr.v_act_v[0]
+    want = _eq11(t, 1.0, 1.5 * np.pi)
+    got = [i for i, _ in _crossings(v, 1.5)]
+    edges = [i for i, _ in _crossings(want, 1.5) if i > 300]
+    assert len(edges) >= 4
+    assert all(any(abs(i - g) <= 1 for g in got) for i in edges), (got, edges)
+
+
+def test_law_commands_are_the_protocols() -> None:
+    """The lines the firmware controller sends, in docs/protocol.md's syntax."""
+    assert LawSpec("off").command() == "off"
+    assert LawSpec("dc", dc_voltage_v=2.0).command() == "dc 2"
+    assert (
+        LawSpec("sine", amplitude_v=2.0, phase_deg=90.0, offset_v=0.5).command()
+        == "sine amplitude_v=2 phase_deg=90 offset_v=0.5"
+    )
+    assert (
+        LawSpec("square", amplitude_v=3.0, phase_deg=270.0, duty=0.25).command()
+        == "square amplitude_v=3 phase_deg=270 duty=0.25"
+    )
+    assert LawSpec("delay", delay_samples=250).command() == "delay samples=250 amplitude_v=3"
+
+
+def test_unknown_mode_is_refused_naming_the_modes() -> None:
+    with pytest.raises(ValueError, match=r"'triangle' is not one of off, dc, sine, square, delay"):
+        LawSpec("triangle")
