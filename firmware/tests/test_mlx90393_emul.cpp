@@ -1,5 +1,5 @@
-// The register-level MLX90393 emulator against the datasheet semantics of the
-// facts sheet (/work/shared/facts/mlx90393-and-due.md, A2-A7). Commands are
+// The register-level MLX90393 emulator against the semantics of the MLX90393
+// datasheet (commands, status byte, registers, conversion times). Commands are
 // sent by hand over the emulated bus at chosen times.
 #include <gtest/gtest.h>
 

@@ -1,6 +1,6 @@
-// Datasheet facts in mlx90393_regs.h against the worked numbers of the facts
-// sheet (/work/shared/facts/mlx90393-and-due.md, section A). Expected values
-// are the sheet's, not the code's.
+// Datasheet facts in mlx90393_regs.h against numbers worked by hand from the
+// MLX90393 datasheet (register layout, gains, conversion times). Expected values
+// are the datasheet's, not the code's.
 #include <gtest/gtest.h>
 
 #include "mlx90393_regs.h"

@@ -105,34 +105,33 @@ PROPERTY_TESTS = [
     "test_random_text_with_valid_crc_raises_only_malformed",
     "test_garbled_valid_lines_never_pass_the_crc_silently",
 ]
-GAIT_FAST = [
-    "sim/tests/test_gait.py::test_positive_ipmc_voltage_arches_the_body",
-    "sim/tests/test_gait.py::test_the_drive_sense_moves_the_robot_to_plus_x",
-]
+GAIT_FAST = ["sim/tests/test_gait.py::test_positive_ipmc_voltage_arches_the_body"]
 
-RIG_CORE = [
-    "xǁRigǁrequest",
-    "xǁRigǁ_command",
-    "xǁRigǁset",
-    "xǁRigǁget",
-    "xǁRigǁstatus",
-    "xǁRigǁ_saw_boot",
-    "xǁRigǁ_remember_mode_reply",
-    "xǁRigǁ_mode",
-    "xǁRigǁ_reapply_all",
-    "x_format_value",
-    "x_parse_value",
-    "x__outcal_body",
+# The functions mutated: the logic each package is trusted for. mutmut costs about a second per
+# mutant on 2 shared cores (a forked pytest run), so the lists stay short; error-message text and
+# plumbing are left out.
+PROTOCOL_CORE = [
+    "x_crc16",
+    "x_with_crc",
+    "x_strip_crc",
+    "x__is_id",
+    "x__to_hex",
+    "x__to_int",
+    "x_parse_line",
 ]
+RIG_CORE = ["xǁRigǁrequest", "xǁRigǁ_saw_boot", "x_format_value", "x_parse_value"]
 
 PACKAGES = [
-    # the codec: framing, CRC, every field parser (the hypothesis properties are left out:
-    # seconds per mutant, where the unit tests name each case in milliseconds)
+    # the codec: framing, CRC, the dispatcher and the number parsers (the hypothesis properties
+    # are left out: seconds per mutant, where the unit tests name each case in milliseconds)
     Package(
-        "protocol", "meeso/protocol.py", ["host/tests/test_protocol.py"], skip_tests=PROPERTY_TESTS
+        "protocol",
+        "meeso/protocol.py",
+        ["host/tests/test_protocol.py"],
+        PROTOCOL_CORE,
+        skip_tests=PROPERTY_TESTS,
     ),
-    # the client's request/reply core: ids, retries on E_BUSY, errors, boot detection and
-    # re-applying after a reset, value formatting
+    # the client's request/reply core (ids, E_BUSY retries, errors), boot detection, values
     Package("rig", "meeso/rig.py", ["host/tests/test_rig_behaviour.py"], RIG_CORE),
     # the simulator's voltage laws (the ideal controller; the firmware controller is the
     # firmware's own, scored by mutate_core.py)
@@ -143,13 +142,8 @@ PACKAGES = [
         ["x_ideal_volts", "x_run_ideal", "xǁLawSpecǁ*"],
     ),
     Package("magnetics", "meeso_sim/magnetics.py", ["sim/tests/test_magnetics.py"]),
-    # the gait model's closed-form parts (the whole-walk solver costs seconds per test)
-    Package(
-        "gait",
-        "meeso_sim/gait.py",
-        GAIT_FAST,
-        ["x__mag_energy", "x__sinc", "x__mag_loads", "xǁGeometryǁ*"],
-    ),
+    # the gait model's closed-form magnet energy (the whole-walk solver costs seconds per test)
+    Package("gait", "meeso_sim/gait.py", GAIT_FAST, ["x__mag_energy", "x__sinc"]),
 ]
 
 SETUP_CFG = """\

@@ -6,7 +6,9 @@ Eq. 11  V = (A / 2) (sign(sin(2π f t + φ)) + 1), with sign(0) = +1 (Eq. 12),
 on the 1 ms tick grid. The laws are taken the way the sweeps take them
 (`experiments.scenarios_for`), at every phase of the sweep, and must agree within one tick:
 every SQUARE edge and every SINE zero crossing within one tick of the oracle's, every SINE
-value within what the sine moves in one tick.
+value within what the sine moves in one tick. The rest of the ideal controller is checked the
+same way against docs/protocol.md and docs/safety.md: OFF, DC and the sine's offset within
+±3 V, the square's duty, the DELAY line's start and levels, the command lines it sends.
 """
 
 from __future__ import annotations
