@@ -4,9 +4,16 @@ from __future__ import annotations
 
 import pytest
 
-from .support.dut import Dut
+from .support.dut import Dut, Recording
+from .support.phase import analyse_sine, analyse_square, reference
 
 ZERO_V_TOL = 0.002  # half a DAC code of the default calibration is 0.73 mV
+
+
+def _phase_limit_deg(dut: Dut, rec: Recording) -> float:
+    """3 deg, plus the lag of a rig's sensor-stream reference at the speed it turns."""
+    f_hz = abs(rec.frames[-1].freq_hz)
+    return 3.0 + dut.reference_slack_ticks * 360.0 * f_hz / 1000.0
 
 
 def _levels(values: list[float], tol: float = 0.002) -> list[float]:
@@ -54,6 +61,10 @@ def test_sine_set_read_back_and_streamed(dut: Dut) -> None:
     assert max(locked) == pytest.approx(2.5, abs=0.02)
     assert min(locked) == pytest.approx(-1.5, abs=0.02)
     assert len(_levels(locked)) > 50
+    # ...and in phase: it rises through the offset where theta + 90 deg = 0 (Eq. 10)
+    report = analyse_sine(rec.frames, reference(dut, rec.frames), 90.0, 0.5)
+    assert len(report.edge_errors_deg) >= 2, "no zero crossings"
+    assert report.edge_rms_deg <= _phase_limit_deg(dut, rec), report.edge_errors_deg
 
 
 @pytest.mark.rig_magnet
@@ -73,6 +84,9 @@ def test_square_set_read_back_and_streamed(dut: Dut) -> None:
     assert levels[1] == pytest.approx(2.5, abs=6.0 / 4095)
     high = sum(1 for v in locked if v > 1.0) / len(locked)
     assert high == pytest.approx(0.25, abs=0.02)  # the duty, over two whole turns
+    report = analyse_square(rec.frames, reference(dut, rec.frames), 270.0, 0.25)
+    assert len(report.edge_errors_deg) >= 3, "too few edges"
+    assert report.edge_rms_deg <= _phase_limit_deg(dut, rec), report.edge_errors_deg
 
 
 @pytest.mark.rig_magnet
