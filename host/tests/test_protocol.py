@@ -266,3 +266,57 @@ def test_garbled_valid_lines_never_pass_the_crc_silently(base: str, pos: int, by
     # Any single-byte change is detected by the CRC (or breaks the framing).
     with pytest.raises(MalformedLine):
         parse_line(bytes(line))
+
+
+# ------------------------------------------------- number fields and their errors ---
+# (docs/protocol.md: integers in decimal with an optional minus, fault words in hex; every
+# refusal says which field and keeps the offending text for the message.)
+@pytest.mark.parametrize(("text", "value"), [("0", 0), ("42", 42), ("-7", -7), ("-0", 0)])
+def test_reply_integers_take_an_optional_minus(text: str, value: int) -> None:
+    assert Reply(None, "x", {"v": text}).get_int("v") == value
+
+
+@pytest.mark.parametrize("text", ["", "-", "--1", "+1", "1.5", "1-", "\u0663"])
+def test_reply_integers_refuse_anything_else_naming_the_field(text: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        Reply(None, "x", {"v": text}).get_int("v")
+    assert info.value.reason == "v is not an integer"
+    assert info.value.line == text
+
+
+@pytest.mark.parametrize(("text", "value"), [("1F", 31), ("0x1F", 31), ("0X1f", 31), ("0", 0)])
+def test_reply_hex_takes_an_optional_0x(text: str, value: int) -> None:
+    assert Reply(None, "x", {"v": text}).get_hex("v") == value
+
+
+@pytest.mark.parametrize("text", ["", "0x", "1G", "0x-1", "x1F", "0x0x1", "\uff11"])
+def test_reply_hex_refuses_anything_else_naming_the_field(text: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        Reply(None, "x", {"v": text}).get_hex("v")
+    assert info.value.reason == "v is not hexadecimal"
+    assert info.value.line == text
+
+
+@pytest.mark.parametrize(
+    ("line", "reason"),
+    [
+        ("ok", "no *crc"),
+        ("ok*12", "crc is not 4 hex digits"),
+        ("ok*12345", "crc is not 4 hex digits"),
+        ("ok*12G4", "crc is not hexadecimal"),
+        (with_crc("ok") + " ", "crc is not 4 hex digits"),  # nothing but the terminator after it
+        (with_crc("ok") + "\t\r\n", "crc is not 4 hex digits"),
+    ],
+)
+def test_strip_crc_says_what_is_wrong(line: str, reason: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        strip_crc(line)
+    assert info.value.reason == reason
+    assert info.value.line and info.value.line in line  # the offending text is shown
+
+
+@pytest.mark.parametrize("end", ["", "\n", "\r\n", "\r", "\r\n\r\n"])
+def test_strip_crc_removes_the_terminator_and_the_crc(end: str) -> None:
+    assert strip_crc(with_crc("@3 ok ping") + end) == "@3 ok ping"
+    assert strip_crc(with_crc("@3 ok ping").lower() + end) == "@3 ok ping"
+    assert strip_crc("ok ping" + end, require_crc=False) == "ok ping"

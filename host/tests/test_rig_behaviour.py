@@ -350,3 +350,22 @@ def test_keepalive_holds_off_the_host_timeout(bench: VirtualBench) -> None:
         assert _wait(lambda: bench_state().faults_latched & 0x20, 5.0)
         st = rig.status()
         assert abs(st.v_cmd_v) < 0.002 and st.latched & 0x20
+
+
+def test_every_reset_is_counted_and_the_callback_gets_the_rig(bench: VirtualBench) -> None:
+    calls: list[tuple[object, str | None, str]] = []
+    with meeso.connect(bench.port, on_reset=lambda r, old, new: calls.append((r, old, new))) as rig:
+        for n in (1, 2):
+            bench.reset_device()
+            assert _wait(lambda n=n: rig.device_resets == n), f"reset {n} not seen"
+        assert [c[0] for c in calls] == [rig, rig]
+        assert calls[1][1] == calls[0][2]  # the second reset starts from the first one's boot id
+        assert rig.boot_id == calls[1][2]
+
+
+def test_booleans_are_written_as_0_and_1(bench: VirtualBench) -> None:
+    with meeso.connect(bench.port) as rig:
+        rig.set("delay.invert", True)
+        assert int(rig.get("delay.invert")) == 1
+        rig.set("delay.invert", False)
+        assert int(rig.get("delay.invert")) == 0
