@@ -19,6 +19,8 @@ WORK/survivors.txt; docs/testing.md says which are equivalent.
 from __future__ import annotations
 
 import argparse
+import ast
+import difflib
 import fnmatch
 import json
 import os
@@ -240,6 +242,27 @@ def results(work: Path, pkg: Package) -> dict[str, str]:
     return out
 
 
+def function_sources(mutated_module: Path) -> dict[str, str]:
+    """Source of every function in mutmut's rewritten module (originals and mutants)."""
+    text = mutated_module.read_text()
+    lines = text.splitlines()
+    return {
+        n.name: "\n".join(lines[n.lineno - 1 : n.end_lineno])
+        for n in ast.walk(ast.parse(text))
+        if isinstance(n, ast.FunctionDef | ast.AsyncFunctionDef) and "__mutmut_" in n.name
+    }
+
+
+def mutant_diff(sources: dict[str, str], key: str) -> str:
+    """The changed lines of mutant `key` against the original function, as - / + lines."""
+    fn = key.rsplit(".", 1)[1]
+    orig = fn.rsplit("__mutmut_", 1)[0] + "__mutmut_orig"
+    a = sources.get(orig, "").replace(orig, "f").splitlines()
+    b = sources.get(fn, "").replace(fn, "f").splitlines()
+    lines = [x for x in difflib.unified_diff(a, b, lineterm="", n=0) if x[:1] in "-+"]
+    return "\n".join(x for x in lines if not x.startswith(("---", "+++")))
+
+
 def changed_lines(diff: str) -> tuple[str, str]:
     minus = [x[1:] for x in diff.splitlines() if x.startswith("-") and not x.startswith("---")]
     plus = [x[1:] for x in diff.splitlines() if x.startswith("+") and not x.startswith("+++")]
@@ -296,17 +319,15 @@ def main() -> int:
     report: list[str] = []
     for p in pkgs:
         res = results(work, p)
-        diffs: dict[str, str] = {}
+        sources = function_sources(work / "mutants" / p.module)
         for name, st in sorted(res.items()):
             if st in ("survived", "no tests", "suspicious"):
-                diffs[name] = subprocess.run(
-                    [str(MUTMUT), "show", name], cwd=work, env=env, capture_output=True, text=True
-                ).stdout
-                why = equivalence(p, diffs[name])
+                diff = mutant_diff(sources, name)
+                why = equivalence(p, diff)
                 if why:
                     res[name] = "equivalent"
                 report.append(f"## {p.name}: {name} ({res[name]}{': ' + why if why else ''})")
-                report.append(diffs[name])
+                report.append(diff)
         n = {s: sum(1 for v in res.values() if v == s) for s in set(res.values())}
         killed = n.get("killed", 0) + n.get("timeout", 0)
         scored = killed + n.get("survived", 0) + n.get("no tests", 0)
