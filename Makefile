@@ -105,7 +105,7 @@ bench: setup
 soak: setup
 	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) --timeout $$(( $(DURATION) + 300 )) -s
 
-# Not part of `make test`: ~15 min on 2 cores. Both work on copies under build/mutate/.
+# Not part of `make test`: ~25 min on 2 shared cores. Both work on copies under build/mutate/.
 mutate: venv native
 	nice $(PY) firmware/tools/mutate_core.py --work $(BUILD)/mutate/core
 	nice $(PY) host/tools/mutate_python.py --work $(BUILD)/mutate/python --max-children $(JOBS)
