@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import binascii
 import contextlib
+import re
 
 import pytest
 from hypothesis import given, settings
@@ -189,19 +191,12 @@ def test_fault_names() -> None:
 
 
 # --------------------------------------------------------------- properties ---
-@settings(max_examples=400, deadline=None)
-@given(st.binary(max_size=200))
-def test_random_bytes_raise_only_malformed(data: bytes) -> None:
-    with contextlib.suppress(MalformedLine):
-        parse_line(data)
-
-
-@settings(max_examples=400, deadline=None)
-@given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=100))
-def test_random_text_with_valid_crc_raises_only_malformed(text: str) -> None:
-    # A valid CRC gets garbage past the integrity check into the field parsers.
-    with contextlib.suppress(MalformedLine):
-        parse_line(with_crc(text) + "\r\n")
+def _carries_its_crc(data: bytes) -> bool:
+    """Written from docs/protocol.md, not from the codec: ASCII, then `*` and 4 hex digits
+    (either case) that are the CRC-16/CCITT-FALSE of everything before that `*`, then only
+    line terminators."""
+    m = re.fullmatch(rb"([\x00-\x7f]*)\*([0-9A-Fa-f]{4})[\r\n]*", data)
+    return m is not None and int(m[2], 16) == binascii.crc_hqx(m[1], 0xFFFF)
 
 
 _GOOD = [
@@ -210,6 +205,49 @@ _GOOD = [
     "! boot proto=1 fw=0.1.0 build=x boot=00000001 board=native",
     "@3 err 2 E_ARG dc needs a number",
 ]
+_HEX4 = st.text(alphabet="0123456789ABCDEFabcdef", min_size=4, max_size=4)
+_ENDS = st.sampled_from([b"", b"\n", b"\r\n", b"\r"])
+# Plain random bytes mostly die at the ASCII check; random ASCII glued to a `*`, four hex
+# digits and a terminator reaches the CRC comparison; a well-formed device line with a random
+# CRC would parse if the CRC were not checked.
+_RANDOM_LINES = st.one_of(
+    st.binary(max_size=200),
+    st.builds(
+        lambda body, crc, end: body + b"*" + crc.encode() + end,
+        st.binary(max_size=120).map(lambda b: bytes(c & 0x7F for c in b)),
+        _HEX4,
+        _ENDS,
+    ),
+    st.builds(
+        lambda body, crc, end: body.encode() + b"*" + crc.encode() + end,
+        st.sampled_from(_GOOD),
+        _HEX4,
+        _ENDS,
+    ),
+)
+
+
+@settings(max_examples=400, deadline=None)
+@given(_RANDOM_LINES)
+def test_random_bytes_raise_only_malformed(data: bytes) -> None:
+    """Random bytes: either MalformedLine with a reason for a person, or (only for a line
+    that carries its own valid CRC, which random bytes almost never do) a parsed line. Any
+    other exception fails the test by itself."""
+    try:
+        parsed = parse_line(data)
+    except MalformedLine as exc:
+        assert exc.reason, f"MalformedLine without a reason for {data!r}"
+        assert "malformed line" in str(exc)
+        return
+    assert _carries_its_crc(data), f"{data!r} has no valid *crc but parsed as {parsed!r}"
+
+
+@settings(max_examples=400, deadline=None)
+@given(st.text(alphabet=st.characters(min_codepoint=32, max_codepoint=126), max_size=100))
+def test_random_text_with_valid_crc_raises_only_malformed(text: str) -> None:
+    # A valid CRC gets garbage past the integrity check into the field parsers.
+    with contextlib.suppress(MalformedLine):
+        parse_line(with_crc(text) + "\r\n")
 
 
 @settings(max_examples=400, deadline=None)
@@ -228,3 +266,57 @@ def test_garbled_valid_lines_never_pass_the_crc_silently(base: str, pos: int, by
     # Any single-byte change is detected by the CRC (or breaks the framing).
     with pytest.raises(MalformedLine):
         parse_line(bytes(line))
+
+
+# ------------------------------------------------- number fields and their errors ---
+# (docs/protocol.md: integers in decimal with an optional minus, fault words in hex; every
+# refusal says which field and keeps the offending text for the message.)
+@pytest.mark.parametrize(("text", "value"), [("0", 0), ("42", 42), ("-7", -7), ("-0", 0)])
+def test_reply_integers_take_an_optional_minus(text: str, value: int) -> None:
+    assert Reply(None, "x", {"v": text}).get_int("v") == value
+
+
+@pytest.mark.parametrize("text", ["", "-", "--1", "+1", "1.5", "1-", "\u0663"])
+def test_reply_integers_refuse_anything_else_naming_the_field(text: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        Reply(None, "x", {"v": text}).get_int("v")
+    assert info.value.reason == "v is not an integer"
+    assert info.value.line == text
+
+
+@pytest.mark.parametrize(("text", "value"), [("1F", 31), ("0x1F", 31), ("0X1f", 31), ("0", 0)])
+def test_reply_hex_takes_an_optional_0x(text: str, value: int) -> None:
+    assert Reply(None, "x", {"v": text}).get_hex("v") == value
+
+
+@pytest.mark.parametrize("text", ["", "0x", "1G", "0x-1", "x1F", "0x0x1", "\uff11"])
+def test_reply_hex_refuses_anything_else_naming_the_field(text: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        Reply(None, "x", {"v": text}).get_hex("v")
+    assert info.value.reason == "v is not hexadecimal"
+    assert info.value.line == text
+
+
+@pytest.mark.parametrize(
+    ("line", "reason"),
+    [
+        ("ok", "no *crc"),
+        ("ok*12", "crc is not 4 hex digits"),
+        ("ok*12345", "crc is not 4 hex digits"),
+        ("ok*12G4", "crc is not hexadecimal"),
+        (with_crc("ok") + " ", "crc is not 4 hex digits"),  # nothing but the terminator after it
+        (with_crc("ok") + "\t\r\n", "crc is not 4 hex digits"),
+    ],
+)
+def test_strip_crc_says_what_is_wrong(line: str, reason: str) -> None:
+    with pytest.raises(MalformedLine) as info:
+        strip_crc(line)
+    assert info.value.reason == reason
+    assert info.value.line and info.value.line in line  # the offending text is shown
+
+
+@pytest.mark.parametrize("end", ["", "\n", "\r\n", "\r", "\r\n\r\n"])
+def test_strip_crc_removes_the_terminator_and_the_crc(end: str) -> None:
+    assert strip_crc(with_crc("@3 ok ping") + end) == "@3 ok ping"
+    assert strip_crc(with_crc("@3 ok ping").lower() + end) == "@3 ok ping"
+    assert strip_crc("ok ping" + end, require_crc=False) == "ok ping"
