@@ -6,14 +6,17 @@
 #include "src/core/firmware.h"
 #include "src/due/due_board.h"
 #include "src/due/due_pins.h"
+#include "src/due/watchdog_mode.h"
 
 static meeso::due::DueBoard g_board;
 static meeso::Firmware g_firmware(g_board);
 
 // main() calls this before init(); the SAM3X watchdog mode register can be
-// written once per reset, so this is the only place it can be enabled
-// (facts sheet §C5). loop() kicks it only while the tick ISR is alive.
-void watchdogSetup() { watchdogEnable(meeso::due::kWatchdogMs); }
+// written once per reset, so this is the only place it can be enabled. Not
+// the core's watchdogEnable(): its mode word lacks WDDBGHLT, so a debugger
+// halt would end in a watchdog reset (src/due/watchdog_mode.h). loop() kicks
+// it only while the tick ISR is alive.
+void watchdogSetup() { WDT_Enable(WDT, meeso::due::wdt_mode_word(meeso::due::kWatchdogMs)); }
 
 void setup() {
   g_board.begin_early();       // amplifier off before anything else

@@ -11,6 +11,11 @@ I2cEmulBus::I2cEmulBus(const SimClock* clock)
       last_start_ns_(0),
       nak_all_(false),
       stuck_(false),
+      sda_hold_clocks_(0),
+      scl_released_(true),
+      sda_released_(true),
+      scl_pulses_(0),
+      stops_(0),
       transfers_(0),
       naks_(0),
       timeouts_(0) {
@@ -47,14 +52,36 @@ I2cTarget* I2cEmulBus::find(uint8_t addr7) const {
 
 void I2cEmulBus::sync_us(uint64_t t_us) { manual_now_ns_ = t_us * 1000u; }
 
+uint64_t I2cEmulBus::bus_now_ns() const {
+  const uint64_t now_ns = clock_ != nullptr ? clock_->now_us() * 1000u : manual_now_ns_;
+  return now_ns > bus_free_ns_ ? now_ns : bus_free_ns_;
+}
+
+void I2cEmulBus::set_scl(bool release) {
+  if (release && !scl_released_) {
+    ++scl_pulses_;
+    if (sda_hold_clocks_ > 0) --sda_hold_clocks_;  // one more bit clocked out of the held byte
+  }
+  scl_released_ = release;
+}
+
+void I2cEmulBus::set_sda(bool release) {
+  if (release && !sda_released_ && scl_released_ && sda_high_ignoring_master()) ++stops_;
+  sda_released_ = release;
+}
+
+bool I2cEmulBus::sda_high_ignoring_master() const { return !stuck_ && sda_hold_clocks_ == 0; }
+
+bool I2cEmulBus::sda_high() { return sda_released_ && sda_high_ignoring_master(); }
+
 I2cStatus I2cEmulBus::transfer(uint8_t addr7, const uint8_t* tx, uint8_t tx_len, uint8_t* rx,
                                uint8_t rx_len) {
   ++transfers_;
-  const uint64_t now_ns = clock_ != nullptr ? clock_->now_us() * 1000u : manual_now_ns_;
-  const uint64_t start = now_ns > bus_free_ns_ ? now_ns : bus_free_ns_;
+  const uint64_t start = bus_now_ns();
   last_start_ns_ = start;
-  if (stuck_) {
-    // SDA held low: the master gives up after about the transaction's own
+  if (stuck_ || sda_hold_clocks_ > 0) {
+    // SDA held low (a short, or a target mid-byte): no START is possible; the
+    // master gives up after about the transaction's own
     // length (a bounded timeout, so the caller's tick is not stretched).
     bus_free_ns_ = start + mlx::i2c_transfer_ns(tx_len, rx_len);
     ++timeouts_;

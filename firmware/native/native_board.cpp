@@ -17,6 +17,8 @@ const float NativeBoard::kDefaultNoiseUt = 1.0f;
 
 NativeBoard::NativeBoard(uint64_t seed)
     : bus_(&clock_),
+      port_(bus_),
+      master_(port_),
       sensor_(seed),
       seed_(seed),
       boots_(0),
@@ -29,6 +31,7 @@ NativeBoard::NativeBoard(uint64_t seed)
       reset_requested_(false) {
   bus_.attach(Mlx90393Emul::kDefaultAddress, &sensor_);
   sensor_.set_noise_ut(kDefaultNoiseUt);
+  master_.begin();
 }
 
 uint32_t NativeBoard::tx_write(const uint8_t* data, uint32_t len) {
@@ -56,17 +59,23 @@ void NativeBoard::set_link(uint32_t bytes_per_tick, bool host_reading) {
 void NativeBoard::begin_tick() { budget_ = bytes_per_tick_; }
 
 void NativeBoard::move_bytes() {
-  if (!host_reading_) return;
-  uint32_t n = device_fifo_.size();
-  if (n > host_pipe_.space()) n = host_pipe_.space();
-  if (bytes_per_tick_ != 0 && n > budget_) n = budget_;
   uint8_t chunk[128];
-  while (n > 0) {
-    const uint32_t k = n > sizeof chunk ? static_cast<uint32_t>(sizeof chunk) : n;
+  for (;;) {
+    // Board ring -> serial driver: as push_tx() does every loop() pass.
+    uint32_t k = device_fifo_.size();
+    if (k > driver_.space()) k = driver_.space();
+    if (k > sizeof chunk) k = static_cast<uint32_t>(sizeof chunk);
     device_fifo_.read(chunk, k);
-    host_pipe_.write(chunk, k);
-    n -= k;
-    if (bytes_per_tick_ != 0) budget_ -= k;
+    driver_.write(chunk, k);
+    // Serial driver -> host, as far as the link allows.
+    uint32_t n = host_reading_ ? driver_.size() : 0;
+    if (n > host_pipe_.space()) n = host_pipe_.space();
+    if (bytes_per_tick_ != 0 && n > budget_) n = budget_;
+    if (n > sizeof chunk) n = static_cast<uint32_t>(sizeof chunk);
+    driver_.read(chunk, n);
+    host_pipe_.write(chunk, n);
+    if (bytes_per_tick_ != 0) budget_ -= n;
+    if (k == 0 && n == 0) return;  // nothing moved: stalled or empty
   }
 }
 
@@ -86,8 +95,10 @@ void NativeBoard::new_boot() {
   ++boots_;
   boot_id_ = mix_boot_id(seed_, boots_);
   device_fifo_.clear();
+  driver_.clear();
   amp_on_ = false;
   reset_requested_ = false;
+  master_.begin();
 }
 
 }  // namespace meeso

@@ -1,5 +1,7 @@
 #include "virtual_due.h"
 
+#include "../src/due/reset_gate.h"
+
 namespace meeso {
 
 VirtualDue::VirtualDue(uint64_t seed)
@@ -15,7 +17,14 @@ void VirtualDue::after_service_() {
     reset_pending_ = true;
     reset_wait_ticks_ = 0;
   }
-  if (reset_pending_ && (board_.device_pending() == 0 || reset_wait_ticks_ >= kResetFlushTicks)) reset();
+  if (!reset_pending_) return;
+  // The rule the Due board layer applies (src/due/reset_gate.h): the reply
+  // must have left the serial driver too, not only the board's ring.
+  due::TxDrainState s;
+  s.ring_empty = board_.device_pending() == 0;
+  s.uart_sent = board_.driver_pending() == 0;
+  s.usb_sent = true;  // the native link has one driver stage, modelled as the UART's
+  if (due::reset_may_fire(s, reset_wait_ticks_ * Firmware::kTickUs)) reset();
 }
 
 void VirtualDue::step() {

@@ -16,8 +16,6 @@ namespace meeso {
 
 class VirtualDue {
  public:
-  static const uint32_t kResetFlushTicks = 100;
-
   explicit VirtualDue(uint64_t seed = 1);
 
   void step();            // one tick
@@ -51,8 +49,8 @@ class VirtualDue {
   Firmware fw_;
   uint16_t dac_code_;
   uint32_t resets_;
-  // `reset` waits until its reply has left the device FIFO (as the Due board
-  // layer flushes before resetting), but not forever if the host stopped reading.
+  // `reset` waits until its reply has left the board ring and the serial
+  // driver (reset_gate.h), at most 20 ms if the host stopped reading.
   bool reset_pending_;
   uint32_t reset_wait_ticks_;
 };

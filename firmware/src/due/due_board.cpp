@@ -4,6 +4,17 @@
 
 #include "due_dwt.h"
 #include "due_pins.h"
+#include "reset_gate.h"
+#include "watchdog_mode.h"
+
+// The portable watchdog word uses the bit positions of the CMSIS names.
+static_assert(meeso::due::kWdtMrWdrsten == WDT_MR_WDRSTEN, "WDT_MR.WDRSTEN");
+static_assert(meeso::due::kWdtMrWddbghlt == WDT_MR_WDDBGHLT, "WDT_MR.WDDBGHLT");
+static_assert(meeso::due::kWdtMrWdidlehlt == WDT_MR_WDIDLEHLT, "WDT_MR.WDIDLEHLT");
+static_assert(meeso::due::kWdtMrWdvMask == WDT_MR_WDV_Msk, "WDT_MR.WDV");
+static_assert((meeso::due::kWdtMrWdvMask << meeso::due::kWdtMrWddShift) == WDT_MR_WDD_Msk, "WDT_MR.WDD");
+static_assert(meeso::due::kTickClockHz == VARIANT_MCK / 2, "TIMER_CLOCK1 = MCK/2");
+static_assert(meeso::due::kTickRc + 1 == meeso::due::kTickClockHz / 1000u, "1 ms tick");
 
 namespace meeso {
 namespace due {
@@ -13,12 +24,14 @@ namespace {
 DueBoard* g_board = 0;
 
 // Sustained rates used to cap telemetry (firmware side): the native port's
-// measured line-print throughput is ~850 kB/s (facts §C4); half of it leaves
-// room for USB scheduling. The UART carries 10 bits per byte.
+// measured line-print throughput is ~850 kB/s (docs/mlx90393.md, "Arduino
+// Due"); half of it leaves room for USB scheduling. The UART carries 10 bits
+// per byte.
 const uint32_t kUsbBytesPerS = 400000;
 const uint32_t kUartBytesPerS = kUartBaud / 10;
-// Time given to the `ok reset` reply to leave before the MCU resets.
-const uint32_t kResetGraceCycles = 20u * 1000u * kCyclesPerUs;
+// The core's UART TX ring (RingBuffer.h SERIAL_BUFFER_SIZE): empty when
+// availableForWrite() reports all but the one slot a ring keeps free.
+const int kUartRingBytes = 128;
 
 Tc* const kTickTc = TC1;                 // block TC1 ...
 const uint32_t kTickChannel = 0;         // ... channel 0 = TC3
@@ -34,9 +47,23 @@ const uint32_t kPrioUsb = 2;
 
 bool usb_bank_free() {
   // SerialUSB.write() busy-waits for TXINI and never returns if the host
-  // stopped reading (facts §C4); write only when the IN bank is free.
+  // stopped reading; write only when the IN bank is free.
   if (!USBDevice.configured()) return false;
   return (UOTGHS->UOTGHS_DEVEPTISR[CDC_TX & 0xF] & UOTGHS_DEVEPTISR_TXINI) != 0;
+}
+
+// Every byte handed to SerialUSB has been taken by the host: no CDC IN bank
+// is busy (NBUSYBK = 0). TXINI alone only says one bank is free; with double
+// banking the other may still wait for the host's IN token. Unconfigured:
+// nothing can leave, nothing to wait for.
+bool usb_all_sent() {
+  if (!USBDevice.configured()) return true;
+  return (UOTGHS->UOTGHS_DEVEPTISR[CDC_TX & 0xF] & UOTGHS_DEVEPTISR_NBUSYBK_Msk) == 0;
+}
+
+// The core's UART ring is empty and the last stop bit has left the pin.
+bool uart_all_sent() {
+  return Serial.availableForWrite() == kUartRingBytes - 1 && (UART->UART_SR & UART_SR_TXEMPTY) != 0;
 }
 
 uint32_t trng_word() {
@@ -55,7 +82,8 @@ uint32_t trng_word() {
 }  // namespace
 
 DueBoard::DueBoard()
-    : fw_(0),
+    : twi_(twi_port_),
+      fw_(0),
       tx_head_(0),
       tx_tail_(0),
       port_(kPortUsb),
@@ -210,8 +238,13 @@ void DueBoard::push_tx() {
 void DueBoard::perform_reset_if_due() {
   if (!reset_requested_) return;
   if (reset_request_cycles_ == 0) reset_request_cycles_ = dwt_cycles() | 1u;
-  const bool drained = tx_head_ == tx_tail_;
-  if (!drained && dwt_cycles() - reset_request_cycles_ < kResetGraceCycles) return;
+  // The reply must have left the chip, not only our ring (reset_gate.h).
+  TxDrainState s;
+  s.ring_empty = tx_head_ == tx_tail_;
+  s.uart_sent = uart_all_sent();
+  s.usb_sent = usb_all_sent();
+  const uint32_t waited_us = (dwt_cycles() - reset_request_cycles_) / kCyclesPerUs;
+  if (!reset_may_fire(s, waited_us)) return;
   // Leave the IPMC unpowered before the pins float through the reset.
   NVIC_DisableIRQ(kTickIrq);
   set_amp_enable(false);

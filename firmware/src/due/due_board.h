@@ -56,6 +56,7 @@ class DueBoard : public Board {
   void push_tx();
   void perform_reset_if_due();
 
+  DueTwiPort twi_port_;  // before twi_, which holds a reference to it
   DueTwiBus twi_;
   Firmware* fw_;
   uint8_t tx_ring_[kTxRing];

@@ -15,9 +15,13 @@ static const uint32_t kAmpEnablePin = 22;
 // Optional MLX90393 INT/DRDY input, wired but not used by the polled driver.
 static const uint32_t kSensorDrdyPin = 23;
 
-// Tick: TC1 block channel 0 (= TC3, unused by the core, facts §C2) at
-// TIMER_CLOCK1 = MCK/2 = 42 MHz; RC compare every 42000 counts = 1 ms.
-static const uint32_t kTickRc = 42000;
+// Tick: TC1 block channel 0 (= TC3, unused by the core) at TIMER_CLOCK1 =
+// MCK/2 = 42 MHz. In WAVSEL "up to RC" the counter runs 0, 1, ..., RC and the
+// RC compare resets it on the next clock, so a period is RC + 1 counts (SAM3X
+// datasheet, TC chapter, waveform mode): RC = 41999 gives exactly 42000 counts
+// = 1 ms. RC = 42000 would make every tick 1/42000 (24 ppm) too long.
+static const uint32_t kTickClockHz = 42000000u;
+static const uint32_t kTickRc = 41999;
 // Watchdog period: loop() must see at least one fresh tick this often. The
 // WDT counts at 256 Hz, so the period has a 3.9 ms granularity.
 static const uint32_t kWatchdogMs = 250;
