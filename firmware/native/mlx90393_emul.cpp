@@ -13,15 +13,26 @@ int32_t round_counts(float x) {
   return static_cast<int32_t>(x >= 0.0f ? x + 0.5f : x - 0.5f);
 }
 
-uint16_t quantize(float b_ut, float lsb_ut, uint8_t res) {
-  return mlx::encode_raw(round_counts(b_ut / lsb_ut), res);
+uint16_t quantize(float b_ut, float lsb_ut, uint8_t res, bool tcmp) {
+  return mlx::encode_raw(round_counts(b_ut / lsb_ut), res, tcmp);
+}
+
+// Contents of the Melexis area (0x20..0x3F): factory data the datasheet does
+// not publish [assumption: a fixed pattern], except the reference temperature
+// word at 0x24, set so that RIOT's formula (35 degC + (T - TREF) / 45.2) and
+// the 46244-at-25-degC formula agree.
+uint16_t melexis_word(uint8_t reg) {
+  if (reg == mlx::kRegTref) {
+    return static_cast<uint16_t>(mlx::kTempRaw25C + 452u);  // 10 degC x 45.2 LSB/degC
+  }
+  return static_cast<uint16_t>(0x3900u + reg * 0x0101u);
 }
 
 }  // namespace
 
 Mlx90393Emul::Mlx90393Emul(uint64_t seed)
     : source_(nullptr), ring_count_(0), ring_head_(0), noise_rms_ut_(0.0f), temp_c_(25.0f), rng_(seed) {
-  for (uint8_t r = 0; r < mlx::kRegCount; ++r) nv_[r] = 0;
+  for (uint8_t r = 0; r < mlx::kRegCount; ++r) nv_[r] = r < mlx::kRegCustomerCount ? 0 : melexis_word(r);
   nv_[mlx::kRegConf0] = mlx::kConf0Default;
   nv_[mlx::kRegConf1] = mlx::kConf1Default;
   nv_[mlx::kRegConf2] = mlx::kConf2Default;
@@ -32,6 +43,10 @@ Mlx90393Emul::Mlx90393Emul(uint64_t seed)
   not_ready_ = 0;
   double_reads_ = 0;
   resets_ = 0;
+  busy_naks_ = 0;
+  forbidden_ = 0;
+  unsupported_ = 0;
+  busy_until_ns_ = 0;
   stale_ = false;
   wrong_id_ = false;
   have_frozen_ = false;
@@ -40,7 +55,7 @@ Mlx90393Emul::Mlx90393Emul(uint64_t seed)
   power_up();
 }
 
-void Mlx90393Emul::reset_state() {
+void Mlx90393Emul::reset_state(bool by_rt) {
   for (uint8_t r = 0; r < mlx::kRegCount; ++r) regs_[r] = nv_[r];
   mode_ = Mode::kIdle;
   sm_active_ = false;
@@ -49,13 +64,16 @@ void Mlx90393Emul::reset_state() {
   burst_t0_ns_ = 0;
   burst_last_read_ = 0;
   resp_len_ = 0;
-  rs_pending_ = true;
+  // RS marks the answer to RT only; a power-up or a supply glitch leaves no
+  // trace in the status byte (A3), which is why the driver checks a register.
+  rs_pending_ = by_rt;
   ++resets_;
 }
 
 void Mlx90393Emul::power_up() {
   powered_ = true;
-  reset_state();
+  busy_until_ns_ = 0;
+  reset_state(false);
 }
 
 void Mlx90393Emul::reseed(uint64_t seed) { rng_ = seed; }
@@ -144,10 +162,19 @@ Mlx90393Emul::Conversion Mlx90393Emul::capture(uint64_t t_cmd_ns, uint8_t zyxt) 
   c.osr = static_cast<uint8_t>(r2 & mlx::kOsrMask);
   c.dig_filt = static_cast<uint8_t>((r2 & mlx::kDigFiltMask) >> mlx::kDigFiltShift);
   c.osr2 = static_cast<uint8_t>((r2 & mlx::kOsr2Mask) >> mlx::kOsr2Shift);
+  c.hallconf = static_cast<uint8_t>(regs_[mlx::kRegConf0] & mlx::kHallconfMask);
+  c.tcmp = (regs_[mlx::kRegConf1] & mlx::kTcmpEnBit) != 0;
   c.res[0] = static_cast<uint8_t>((r2 >> mlx::kResXShift) & mlx::kResMask);
   c.res[1] = static_cast<uint8_t>((r2 >> mlx::kResYShift) & mlx::kResMask);
   c.res[2] = static_cast<uint8_t>((r2 >> mlx::kResZShift) & mlx::kResMask);
   return c;
+}
+
+void Mlx90393Emul::note_conversion(const Conversion& c) {
+  // The datasheet forbids these pairs without saying what the chip then does;
+  // the emulator converts anyway and counts, so tests can see who asked.
+  if (!mlx::osr_dig_filt_legal(c.osr, c.dig_filt)) ++forbidden_;
+  if (!mlx::hallconf_documented(c.hallconf)) ++unsupported_;
 }
 
 uint64_t Mlx90393Emul::conversion_ns(const Conversion& c) const {
@@ -179,8 +206,8 @@ void Mlx90393Emul::compute_words(const Conversion& c, uint16_t* words) {
     field_at_ns(mid_ns, b);
     float v = b[k];
     if (noise_rms_ut_ > 0.0f) v += noise_rms_ut_ * gaussian();
-    const float lsb = k < 2 ? mlx::lsb_xy_ut(c.gain, c.res[k]) : mlx::lsb_z_ut(c.gain, c.res[k]);
-    words[1 + k] = quantize(v, lsb, c.res[k]);
+    const float lsb = mlx::lsb_ut(c.hallconf, k == 2, c.gain, c.res[k]);
+    words[1 + k] = quantize(v, lsb, c.res[k], c.tcmp);
   }
   if (stale_) {
     // Frozen: the first conversion after the fault sets the words forever.
@@ -228,6 +255,7 @@ void Mlx90393Emul::cmd_sm(uint8_t zyxt, uint64_t t_ns, uint8_t* status) {
     return;
   }
   conv_ = capture(t_ns, zyxt);
+  note_conversion(conv_);
   sm_active_ = true;
   conv_read_ = false;
   ++conversions_;
@@ -244,6 +272,7 @@ void Mlx90393Emul::cmd_sb(uint8_t zyxt, uint64_t t_ns, uint8_t* status) {
   }
   mode_ = Mode::kBurst;
   conv_ = capture(t_ns, zyxt);
+  note_conversion(conv_);
   sm_active_ = false;
   burst_t0_ns_ = t_ns;
   burst_last_read_ = 0;
@@ -308,6 +337,10 @@ void Mlx90393Emul::garbage_response(const uint8_t* tx, uint8_t tx_len) {
 
 bool Mlx90393Emul::on_write(const uint8_t* tx, uint8_t tx_len, uint64_t t_ns) {
   if (!powered_) return false;
+  if (t_ns < busy_until_ns_) {
+    ++busy_naks_;  // still resetting / storing: not even the address is acknowledged
+    return false;
+  }
   if (tx_len == 0) return true;  // address probe: no command
   ++commands_;
   ++by_opcode_[(tx[0] >> 4) & 0xF];
@@ -341,6 +374,8 @@ bool Mlx90393Emul::on_write(const uint8_t* tx, uint8_t tx_len, uint64_t t_ns) {
       cmd_rm(arg, t_ns);
       return true;
     case mlx::kCmdRr: {
+      // Every address byte names a register (reg << 2 covers 0x00..0x3F),
+      // the Melexis area included.
       const uint8_t reg = tx_len >= 2 ? static_cast<uint8_t>(tx[1] >> 2) : mlx::kRegCount;
       if (!idle || reg >= mlx::kRegCount) {
         status |= mlx::kStatusError;  // register access outside idle is rejected (A4)
@@ -351,8 +386,8 @@ bool Mlx90393Emul::on_write(const uint8_t* tx, uint8_t tx_len, uint64_t t_ns) {
     }
     case mlx::kCmdWr: {
       const uint8_t reg = tx_len >= 4 ? static_cast<uint8_t>(tx[3] >> 2) : mlx::kRegCount;
-      if (!idle || reg >= mlx::kRegCount) {
-        status |= mlx::kStatusError;
+      if (!idle || reg >= mlx::kRegCustomerCount) {
+        status |= mlx::kStatusError;  // the Melexis area is not writable
         break;
       }
       regs_[reg] = static_cast<uint16_t>((tx[1] << 8) | tx[2]);
@@ -369,16 +404,20 @@ bool Mlx90393Emul::on_write(const uint8_t* tx, uint8_t tx_len, uint64_t t_ns) {
         status |= mlx::kStatusError;
         break;
       }
-      for (uint8_t r = 0; r < mlx::kRegCount; ++r) {
+      for (uint8_t r = 0; r < mlx::kRegCustomerCount; ++r) {
         if (opcode == mlx::kCmdHr) {
           regs_[r] = nv_[r];
         } else {
           nv_[r] = regs_[r];
         }
       }
+      if (opcode == mlx::kCmdHs) {
+        busy_until_ns_ = t_ns + static_cast<uint64_t>(mlx::kHsBusyUs) * 1000u;
+      }
       break;
     case mlx::kCmdRt:
-      reset_state();
+      reset_state(true);
+      busy_until_ns_ = t_ns + static_cast<uint64_t>(mlx::kRtBusyUs) * 1000u;
       status = 0;
       break;
     default:
@@ -406,7 +445,7 @@ void Mlx90393Emul::set_fault(EmulFault fault, bool active) {
       wrong_id_ = active;
       break;
     case EmulFault::kSensorReset:
-      if (active && powered_) reset_state();
+      if (active && powered_) reset_state(false);
       break;
     case EmulFault::kUnplug:
       if (active) {

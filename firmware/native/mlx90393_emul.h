@@ -1,21 +1,27 @@
 // Register-level MLX90393 emulator, an I2C target on the emulated bus.
 //
-// What it models (facts sheet /work/shared/facts/mlx90393-and-due.md, A2-A7):
-// the command set (NOP, SB, SWOC, SM, RM, RR, WR, EX, HR, HS, RT; unknown
-// commands are ACKed and answered with ERROR), the status byte (mode bits,
-// ERROR, RS once after a reset, D1:D0 = data byte count), 32 RAM registers
-// loaded from an NV image at power-up / RT / HR, single measurements with the
+// What it models (docs/mlx90393.md, sections A2-A8, from the MLX90393
+// datasheet): the command set (NOP, SB, SWOC, SM, RM, RR, WR, EX, HR, HS, RT;
+// unknown commands are ACKed and answered with ERROR), the status byte (mode
+// bits, ERROR, RS only in the answer to RT, D1:D0 = data byte count), the 32
+// customer RAM registers loaded from an NV image at power-up / RT / HR, the
+// read-only Melexis area 0x20..0x3F, busy times after RT and HS (commands are
+// not acknowledged meanwhile), single measurements with the
 // datasheet conversion timing (each axis sampled at the middle of its own
 // conversion window, in the chip's T, X, Y, Z order), burst mode (back-to-back
 // conversions or BURST_DATA_RATE x 20 ms, whichever is longer; each repeat is
 // assumed to take a full SM time, the cautious reading of A7), quantisation by
-// GAIN_SEL/RES with clipping and the RES 2/3 unsigned offsets, a temperature
+// the datasheet's sensitivity table by HALLCONF/GAIN_SEL/RES, saturation at the
+// output range (+-22000 counts at RES 2, +-11000 at RES 3), the RES 2/3 and
+// TCMP_EN offset-binary formats, forbidden OSR/DIG_FILT pairs counted, a temperature
 // word, and seeded Gaussian noise from its own integer PRNG (no <random>, whose
 // output differs between standard libraries; no libm, so results are
 // bit-identical on x86-64 and the Cortex-M3).
 //
-// Not modelled: WOC conversions (SWOC only sets the mode bit), TCMP_EN, the
-// offset registers, SED, the TRG/INT pins, "first SM status must be read".
+// Not modelled: WOC conversions (SWOC only sets the mode bit), the drift
+// compensation behind TCMP_EN (only its output format), the offset registers,
+// SED, the TRG/INT pins, "first SM status must be read", HALLCONF's effect on
+// timing (the 0xC formulas are used for every HALLCONF).
 //
 // C++11, no heap: the QEMU scenario runner links it too.
 #ifndef MEESO_NATIVE_MLX90393_EMUL_H
@@ -34,7 +40,7 @@ enum class EmulFault : uint8_t {
   kStuckBus = 2,     // bus level: every transaction times out
   kStale = 3,        // acks, but every conversion returns the same words
   kWrongId = 4,      // another device: writes ignored, reads return garbage
-  kSensorReset = 5,  // one shot: power glitch, registers from NV, idle, RS set
+  kSensorReset = 5,  // one shot: power glitch, registers from NV, idle (no RS: only RT sets it)
   kUnplug = 6,       // NAK while active; a fresh power-up when cleared
 };
 
@@ -54,7 +60,7 @@ class Mlx90393Emul : public I2cTarget {
 
   explicit Mlx90393Emul(uint64_t seed = 1);
 
-  // Power-on: RAM from NV, idle, no data, RS reported in the next response.
+  // Power-on: RAM from NV, idle, no data. RS is not set (only RT's answer has it).
   void power_up();
 
   // Field input (1): samples of the true field; the emulator interpolates
@@ -89,6 +95,9 @@ class Mlx90393Emul : public I2cTarget {
   uint32_t not_ready() const { return not_ready_; }    // RM before the conversion finished
   uint32_t double_reads() const { return double_reads_; }  // RM of data already read
   uint32_t resets() const { return resets_; }          // power-ups, glitches and RT
+  uint32_t busy_naks() const { return busy_naks_; }    // commands refused while busy after RT/HS
+  uint32_t forbidden_conversions() const { return forbidden_; }  // SM/SB with a forbidden OSR/DIG_FILT pair
+  uint32_t unsupported_settings() const { return unsupported_; }  // conversions at an undocumented HALLCONF
   uint8_t last_status() const { return resp_len_ > 0 ? resp_[0] : 0; }
 
   bool on_write(const uint8_t* tx, uint8_t tx_len, uint64_t t_ns) override;
@@ -103,6 +112,8 @@ class Mlx90393Emul : public I2cTarget {
     uint8_t osr;
     uint8_t dig_filt;
     uint8_t osr2;
+    uint8_t hallconf;
+    bool tcmp;       // TCMP_EN: offset-binary words at every RES
     uint8_t res[3];  // X, Y, Z
   };
   struct FieldPoint {
@@ -110,8 +121,9 @@ class Mlx90393Emul : public I2cTarget {
     float b[3];
   };
 
-  void reset_state();
+  void reset_state(bool by_rt);
   Conversion capture(uint64_t t_cmd_ns, uint8_t zyxt) const;
+  void note_conversion(const Conversion& c);
   uint64_t conversion_ns(const Conversion& c) const;
   uint64_t burst_period_ns() const;
   void compute_words(const Conversion& c, uint16_t* words);  // T, X, Y, Z
@@ -135,6 +147,7 @@ class Mlx90393Emul : public I2cTarget {
   uint64_t burst_t0_ns_;
   uint64_t burst_last_read_;  // index + 1 of the last burst conversion read; 0 = none
   bool rs_pending_;
+  uint64_t busy_until_ns_;  // RT/HS in progress until then: commands are NAKed
   bool powered_;
   bool stale_;
   bool wrong_id_;
@@ -160,6 +173,9 @@ class Mlx90393Emul : public I2cTarget {
   uint32_t not_ready_;
   uint32_t double_reads_;
   uint32_t resets_;
+  uint32_t busy_naks_;
+  uint32_t forbidden_;
+  uint32_t unsupported_;
 };
 
 // Routes a meeso_native_fault value to where it acts: NAK and stuck bus on the

@@ -1,7 +1,7 @@
 // The MLX90393 driver against the register-level emulator: configuration,
 // init sequence, pacing, timestamps, every fault and its recovery. Expected
-// numbers come from the facts sheet (/work/shared/facts/mlx90393-and-due.md,
-// A6/A7) and the I2C model (22.5 us per byte), worked by hand in comments.
+// numbers come from the datasheet summary (docs/mlx90393.md, A5-A7) and the
+// I2C model (22.5 us per byte), worked by hand in comments.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -67,10 +67,11 @@ TEST(MlxDriverConfig, GainAndResolutionWorkedExamples) {
   ASSERT_TRUE(Mlx90393Driver::select_gain_res(5000.0f, &g, &r));
   EXPECT_EQ(g, 6);
   EXPECT_EQ(r, 0);
-  // 50000 uT needs 62500: RES 0/1 top out at 24608 / 49216; RES 2 GAIN 1 = 4 x 0.601 x
-  // 32767 = 78776 (GAIN 2: 59112, too small); RES 3 GAIN 1 has a coarser LSB.
+  // 50000 uT needs 62500: RES 0/1 top out at 24608 / 49216; RES 2 (range +-22000
+  // counts) GAIN 0 = 3.004 x 22000 = 66088 (GAIN 1: 2.403 x 22000 = 52866, too
+  // small); RES 3 (+-11000) GAIN 0 = 66099 but with the coarser 6.009 LSB.
   ASSERT_TRUE(Mlx90393Driver::select_gain_res(50000.0f, &g, &r));
-  EXPECT_EQ(g, 1);
+  EXPECT_EQ(g, 0);
   EXPECT_EQ(r, 2);
   // 100 uT: the finest setting, GAIN 7 RES 0.
   ASSERT_TRUE(Mlx90393Driver::select_gain_res(100.0f, &g, &r));
@@ -79,18 +80,23 @@ TEST(MlxDriverConfig, GainAndResolutionWorkedExamples) {
 }
 
 TEST(MlxDriverConfig, SelectionNeverClipsAndIsFinestOverTheWholeRange) {
-  // The facts sheet's XY row (A6) and RES scaling, evaluated independently here.
-  const double xy[8] = {0.751, 0.601, 0.451, 0.376, 0.300, 0.250, 0.200, 0.150};
+  // The datasheet's XY sensitivity table (A6) and output ranges (A5), typed in
+  // independently here.
+  const double xy[8][4] = {{0.751, 1.502, 3.004, 6.009}, {0.601, 1.202, 2.403, 4.840},
+                           {0.451, 0.901, 1.803, 3.605}, {0.376, 0.751, 1.502, 3.004},
+                           {0.300, 0.601, 1.202, 2.403}, {0.250, 0.501, 1.001, 2.003},
+                           {0.200, 0.401, 0.801, 1.602}, {0.150, 0.300, 0.601, 1.202}};
+  const double range_counts[4] = {32767.0, 32767.0, 22000.0, 11000.0};
   for (double range = 100.0; range <= 50000.0; range *= 1.01) {
     uint8_t g = 0, r = 0;
     ASSERT_TRUE(Mlx90393Driver::select_gain_res(static_cast<float>(range), &g, &r)) << range;
-    const double lsb = xy[g] * (1 << r);
-    const double fs = (r == 3 ? 16383.0 : 32767.0) * lsb;
+    const double lsb = xy[g][r];
+    const double fs = range_counts[r] * lsb;
     EXPECT_GE(fs, 1.25 * range * (1.0 - 1e-6)) << range;
     for (int rr = 0; rr < 4; ++rr) {
       for (int gg = 0; gg < 8; ++gg) {
-        const double l2 = xy[gg] * (1 << rr);
-        const double f2 = (rr == 3 ? 16383.0 : 32767.0) * l2;
+        const double l2 = xy[gg][rr];
+        const double f2 = range_counts[rr] * l2;
         if (f2 >= 1.25 * range * (1.0 + 1e-6)) {
           EXPECT_GE(l2, lsb * (1.0 - 1e-6)) << range;
         }
@@ -166,11 +172,11 @@ TEST(MlxDriverInit, NewConfigReinitialisesAndApplies) {
   ASSERT_TRUE(r.drv.configure(cfg_of(0, 2, 50000), 50));
   ASSERT_GT(r.ticks_to_sample(30), 0);
   EXPECT_EQ(r.drv.reinits(), reinits + 1);
-  // GAIN 1, RES 2 (see the worked example): reg0 0x001C, RES bits 2 on X, Y, Z.
-  EXPECT_EQ(r.emul.reg(0), 0x001C);
+  // GAIN 0, RES 2 (see the worked example): reg0 0x000C, RES bits 2 on X, Y, Z.
+  EXPECT_EQ(r.emul.reg(0), 0x000C);
   EXPECT_EQ(r.emul.reg(2), 0x0008 | (2 << 5) | (2 << 7) | (2 << 9));
-  EXPECT_NEAR(r.last.bx_ut, 30000.0f, 4 * 2.404f);
-  EXPECT_NEAR(r.last.by_ut, 12000.0f, 4 * 2.404f);
+  EXPECT_NEAR(r.last.bx_ut, 30000.0f, 4 * 3.004f);
+  EXPECT_NEAR(r.last.by_ut, 12000.0f, 4 * 3.004f);
 }
 
 // ------------------------------------------------------ pacing and time ---

@@ -1,6 +1,7 @@
-// The register-level MLX90393 emulator against the datasheet semantics of the
-// facts sheet (/work/shared/facts/mlx90393-and-due.md, A2-A7). Commands are
-// sent by hand over the emulated bus at chosen times.
+// The register-level MLX90393 emulator against the datasheet semantics
+// summarised in docs/mlx90393.md (A2-A8). Commands are sent by hand over the
+// emulated bus at chosen times. The datasheet points the emulator once got
+// wrong have their own tests in test_mlx90393_datasheet.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -43,7 +44,7 @@ struct Chip {
     *v = static_cast<uint16_t>((d[0] << 8) | d[1]);
     return st;
   }
-  // Configure OSR 0 / DIG_FILT 2 with the given gain/res (consumes the RS).
+  // Configure OSR 0 / DIG_FILT 2 with the given gain/res.
   void setup(uint8_t gain, uint8_t res) {
     one(0, kCmdNop);
     wr(0, kRegConf0, conf0_word(gain));
@@ -54,11 +55,11 @@ struct Chip {
 int16_t word(const uint8_t* d, int i) { return static_cast<int16_t>((d[2 * i] << 8) | d[2 * i + 1]); }
 uint16_t uword(const uint8_t* d, int i) { return static_cast<uint16_t>((d[2 * i] << 8) | d[2 * i + 1]); }
 
-TEST(MlxEmul, PowerUpDefaultsAndRsOnce) {
+TEST(MlxEmul, PowerUpDefaultsWithoutRs) {
   Chip c;
   uint16_t v = 0;
   const uint8_t st = c.rr(0, kRegConf0, &v);
-  EXPECT_TRUE(st & kStatusRs);  // first response after power-up
+  EXPECT_FALSE(st & kStatusRs);  // RS belongs to the answer to RT only (A3)
   EXPECT_EQ(v & kHallconfMask, 0xC);
   const uint8_t st2 = c.one(10, kCmdNop);
   EXPECT_FALSE(st2 & kStatusRs);
@@ -73,7 +74,7 @@ TEST(MlxEmul, RegisterWriteReadAndBadAddress) {
   const uint8_t st = c.rr(20, 0x0A, &v);
   EXPECT_EQ(v, 0xBEEF);
   EXPECT_EQ(status_data_bytes(st), 2);
-  EXPECT_TRUE(c.rr(30, 0x20, &v) & kStatusError);  // no such RAM word
+  EXPECT_TRUE(c.wr(30, 0x20, 0x1234) & kStatusError);  // the Melexis area is read-only
   const uint8_t short_wr[2] = {kCmdWr, 0x12};
   EXPECT_TRUE(c.cmd(40, short_wr, 2) & kStatusError);
 }
@@ -143,17 +144,18 @@ TEST(MlxEmul, QuantisationClippingAndUnsignedRes) {
     float b_ut;
     uint16_t expect;
   };
-  // GAIN 7: 0.150 uT/LSB x 2^RES (A6); RES 2 centred on 0x8000, RES 3 on 0x4000 (A5).
+  // GAIN 7: the datasheet table 0.150 / 0.300 / 0.601 / 1.202 uT/LSB (A6); RES 2
+  // centred on 0x8000, RES 3 on 0x4000, ranges +-22000 / +-11000 (A5).
   const Case cases[] = {
       {0, 10000.0f, 0x7FFF},              // 66667 counts: clipped
       {0, -10000.0f, 0x8000},
       {1, 3000.0f, 10000},                // 3000 / 0.300
       {2, 0.0f, 0x8000},
-      {2, 6000.0f, 0x8000 + 10000},       // 6000 / 0.600
-      {2, -30000.0f, 0x0000},             // -50000 counts: clipped
-      {3, 12000.0f, 0x4000 + 10000},      // 12000 / 1.200
-      {3, -1200.0f, 0x4000 - 1000},
-      {3, 30000.0f, 0x7FFF},              // 25000 counts > 16383: clipped
+      {2, 6000.0f, 0x8000 + 9983},        // 6000 / 0.601 = 9983.4
+      {2, -30000.0f, 0x8000 - 22000},     // -49917 counts: the RES 2 range ends at -22000
+      {3, 12000.0f, 0x4000 + 9983},       // 12000 / 1.202
+      {3, -1200.0f, 0x4000 - 998},        // -1200 / 1.202 = -998.3
+      {3, 30000.0f, 0x4000 + 11000},      // 24958 counts: the RES 3 range ends at +11000
   };
   for (const Case& k : cases) {
     Chip c;
@@ -242,25 +244,25 @@ TEST(MlxEmul, ResetRestoresNvDefaultsAndAbortsMeasurement) {
   const uint8_t st = c.one(100, kCmdRt);
   EXPECT_TRUE(st & kStatusRs);  // the RT's own answer reports the reset
   uint16_t v = 0;
-  EXPECT_FALSE(c.rr(200, kRegConf0, &v) & kStatusRs);
+  EXPECT_FALSE(c.rr(3000, kRegConf0, &v) & kStatusRs);  // after the RT busy time (A8)
   EXPECT_EQ(v, kConf0Default);
   uint8_t d[4];
-  EXPECT_TRUE(c.one(3000, kCmdRm | kAxisXY, d, 4) & kStatusError);  // nothing measured any more
+  EXPECT_TRUE(c.one(4000, kCmdRm | kAxisXY, d, 4) & kStatusError);  // nothing measured any more
 }
 
 TEST(MlxEmul, MemoryStoreAndRecall) {
   Chip c;
   c.setup(7, 0);
   c.wr(10, kRegConf0, conf0_word(2));
-  c.one(20, kCmdHs);
-  c.wr(30, kRegConf0, conf0_word(5));
-  c.one(40, kCmdHr);
+  c.one(20, kCmdHs);  // busy 15 ms storing (A8)
+  c.wr(20000, kRegConf0, conf0_word(5));
+  c.one(20040, kCmdHr);
   uint16_t v = 0;
-  c.rr(50, kRegConf0, &v);
+  c.rr(20050, kRegConf0, &v);
   EXPECT_EQ(v, conf0_word(2));
-  c.wr(60, kRegConf0, conf0_word(5));
-  c.one(70, kCmdRt);
-  c.rr(80, kRegConf0, &v);
+  c.wr(20060, kRegConf0, conf0_word(5));
+  c.one(20070, kCmdRt);
+  c.rr(25000, kRegConf0, &v);
   EXPECT_EQ(v, conf0_word(2));  // RT loads RAM from NV
 }
 
@@ -302,7 +304,7 @@ TEST(MlxEmul, UnplugNaksThenPowersUpFresh) {
   uint16_t v = 0;
   const uint8_t st = c.rr(20, kRegConf0, &v);
   EXPECT_EQ(c.last, I2cStatus::kOk);
-  EXPECT_TRUE(st & kStatusRs);
+  EXPECT_FALSE(st & kStatusRs);  // a power-up leaves no RS (A3)
   EXPECT_EQ(v, kConf0Default);
 }
 
@@ -312,7 +314,7 @@ TEST(MlxEmul, SensorResetIsOneShotGlitch) {
   c.one(0, kCmdSm | kAxisXY);
   c.emul.set_fault(EmulFault::kSensorReset, true);
   const uint8_t st = c.one(100, kCmdNop);
-  EXPECT_TRUE(st & kStatusRs);
+  EXPECT_FALSE(st & kStatusRs);  // a glitch is not an RT: no RS (A3)
   EXPECT_FALSE(st & kStatusSm);  // idle after the glitch
   uint16_t v = 0;
   c.rr(200, kRegConf0, &v);

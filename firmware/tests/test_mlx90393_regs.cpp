@@ -1,5 +1,5 @@
-// Datasheet facts in mlx90393_regs.h against the worked numbers of the facts
-// sheet (/work/shared/facts/mlx90393-and-due.md, section A). Expected values
+// Datasheet facts in mlx90393_regs.h against the worked numbers of the
+// datasheet summary (docs/mlx90393.md, section A). Expected values
 // are the sheet's, not the code's.
 #include <gtest/gtest.h>
 
@@ -78,16 +78,17 @@ TEST(MlxRegs, RawDecodingByResA5) {
 
 TEST(MlxRegs, EncodeIsDecodeInverseAndClips) {
   for (uint8_t res = 0; res < 4; ++res) {
-    for (int32_t c = -16000; c <= 16000; c += 997) {
+    for (int32_t c = -11000; c <= 11000; c += 997) {
       EXPECT_EQ(decode_raw(encode_raw(c, res), res), c) << "res " << int(res);
     }
   }
   EXPECT_EQ(encode_raw(100000, 0), 0x7FFF);
   EXPECT_EQ(encode_raw(-100000, 0), 0x8000);
-  EXPECT_EQ(encode_raw(100000, 2), 0xFFFF);
-  EXPECT_EQ(encode_raw(-100000, 2), 0x0000);
-  EXPECT_EQ(encode_raw(100000, 3), 0x7FFF);
-  EXPECT_EQ(encode_raw(-100000, 3), 0x0000);
+  // The datasheet's output range: +-22000 counts at RES 2, +-11000 at RES 3 (A5).
+  EXPECT_EQ(encode_raw(100000, 2), 0x8000 + 22000);
+  EXPECT_EQ(encode_raw(-100000, 2), 0x8000 - 22000);
+  EXPECT_EQ(encode_raw(100000, 3), 0x4000 + 11000);
+  EXPECT_EQ(encode_raw(-100000, 3), 0x4000 - 11000);
 }
 
 TEST(MlxRegs, StatusDataCountA3) {

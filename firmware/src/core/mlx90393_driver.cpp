@@ -50,10 +50,14 @@ Mlx90393Driver::Mlx90393Driver()
       last_raw_x_(0),
       last_raw_y_(0),
       probe_value_(0),
+      lost_conversion_(false),
+      gap_verify_refused_(false),
+      samples_since_verify_(0),
       samples_(0),
       reinits_(0),
       not_ready_(0),
-      errors_(0) {
+      errors_(0),
+      power_losses_(0) {
   // The documented defaults (docs/protocol.md), so a driver that is stepped
   // before configure() still talks to a stock sensor sensibly.
   cfg_.address = 0x0C;
@@ -265,7 +269,10 @@ bool Mlx90393Driver::read_measurement(I2cBus& bus, FieldSample* out, bool* got) 
     // Not ready yet, or already read. If nothing is running any more the
     // conversion was lost: start a new one; else read again next step.
     ++not_ready_;
-    if (!(st & mlx::kStatusSm)) sm_outstanding_ = false;
+    if (!(st & mlx::kStatusSm)) {
+      sm_outstanding_ = false;
+      lost_conversion_ = true;  // perhaps the chip reset: checked before the next SM
+    }
     return false;
   }
   sm_outstanding_ = false;
@@ -294,8 +301,45 @@ bool Mlx90393Driver::read_measurement(I2cBus& bus, FieldSample* out, bool* got) 
     out->t_us = t_sample_us_;
   }
   ++samples_;
+  ++samples_since_verify_;
   *got = true;
   return true;
+}
+
+void Mlx90393Driver::verify_in_gap(I2cBus& bus) {
+  const uint8_t tx[2] = {mlx::kCmdRr, mlx::reg_addr_byte(mlx::kRegUserFirst)};
+  uint8_t rx[3] = {0, 0, 0};
+  if (!txn(bus, tx, 2, rx, 3)) return;
+  if (rx[0] & mlx::kStatusRs) {
+    restart_after_reset();
+    return;
+  }
+  if ((rx[0] & mlx::kStatusError) || mlx::status_data_bytes(rx[0]) != 2) {
+    // The datasheet does not say whether RR is served while a single
+    // measurement runs. A chip that refuses gets its checks in the sample
+    // step instead (idle, between RM and SM), at the price of an extra RR there.
+    gap_verify_refused_ = true;
+    return;
+  }
+  samples_since_verify_ = 0;
+  const uint16_t got = static_cast<uint16_t>((rx[1] << 8) | rx[2]);
+  if (got != probe_value_) {
+    ++power_losses_;
+    restart_after_reset();
+  }
+}
+
+bool Mlx90393Driver::verify_registers(I2cBus& bus) {
+  lost_conversion_ = false;
+  samples_since_verify_ = 0;
+  uint16_t got = 0;
+  if (!read_reg(bus, mlx::kRegUserFirst, &got)) return false;  // a fault, or RS: handled there
+  if (got == probe_value_) return true;
+  // Our pattern is gone: the RAM was reloaded from NV (a power loss or a
+  // glitch). Same recovery as RS; not a fault by itself.
+  ++power_losses_;
+  restart_after_reset();
+  return false;
 }
 
 void Mlx90393Driver::do_init_step(I2cBus& bus) {
@@ -354,6 +398,8 @@ void Mlx90393Driver::do_init_step(I2cBus& bus) {
       return;
     }
     case State::kFirstSm:
+      lost_conversion_ = false;
+      samples_since_verify_ = 0;
       if (!start_measurement(bus)) return;
       state_ = State::kStreaming;
       init_restarts_ = 0;
@@ -376,7 +422,14 @@ void Mlx90393Driver::do_stream_step(I2cBus& bus, FieldSample* out, bool* got) {
   }
   const uint64_t rm_cmd_ns = now_us_ * 1000u + step_ns_ + mlx::i2c_command_received_ns(1);
   if (rm_cmd_ns < conv_end_ns_ + static_cast<uint64_t>(kReadyMarginUs) * 1000u) {
-    // Between samples: a NOP keeps a dead or stuck bus visible every tick.
+    // Between samples: a NOP keeps a dead or stuck bus visible every tick;
+    // now and then an RR of the pattern register does that job and checks
+    // that the chip still holds our RAM contents (no bus time taken from the
+    // sample step, so the sample pace is kept).
+    if (samples_since_verify_ >= kVerifyEverySamples && !gap_verify_refused_) {
+      verify_in_gap(bus);
+      return;
+    }
     const uint8_t nop = mlx::kCmdNop;
     uint8_t st = 0;
     if (!txn(bus, &nop, 1, &st, 1)) return;
@@ -388,6 +441,16 @@ void Mlx90393Driver::do_stream_step(I2cBus& bus, FieldSample* out, bool* got) {
     return;
   }
   read_measurement(bus, out, got);
+  // A lost conversion may mean a chip that lost power and now runs on its NV
+  // settings: check before measuring again (also now and then, in case the
+  // reset fell between an RM and its SM).
+  const bool verify_due = samples_since_verify_ >= kVerifyEverySamples && gap_verify_refused_;
+  if (state_ == State::kStreaming && !sm_outstanding_ && (lost_conversion_ || verify_due)) {
+    if (!verify_registers(bus)) {
+      *got = false;  // a sample from a chip that may have been reset is not trusted
+      return;
+    }
+  }
   // The next SM right behind the RM keeps the pace (and is the timestamp's
   // reference); after a lost conversion (RM said idle) too.
   if (state_ == State::kStreaming && !sm_outstanding_) start_measurement(bus);

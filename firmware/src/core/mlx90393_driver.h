@@ -21,7 +21,16 @@
 //
 // Status checks on every response: RS (the chip reset: re-initialise), ERROR,
 // the mode bits (SM accepted; never BURST/WOC), D1:D0 against the expected
-// byte count. Faults map to kFaultSensor* (firmware.h):
+// byte count.
+//
+// A chip that lost power comes back with its RAM reloaded from NV and idle,
+// but the datasheet sets RS only in the answer to RT, so RS cannot reveal it.
+// The driver reads back the test pattern it wrote to user register 0x0A
+// (which a power-up reloads from NV): after every lost conversion (an RM
+// answering ERROR with no measurement running, the first sign of a reset
+// chip), and every kVerifyEverySamples samples as a backstop (in a
+// between-samples step, in place of the NOP). A mismatch re-initialises the
+// chip like RS does. Faults map to kFaultSensor* (firmware.h):
 //   NAK                            -> kFaultSensorNak
 //   timeout or bus error           -> kFaultSensorTimeout (the bus itself misbehaves)
 //   register/test-pattern mismatch -> kFaultSensorWrongId
@@ -70,6 +79,7 @@ class Mlx90393Driver {
   static const uint8_t kErrorLimit = 3;       // consecutive ERROR answers -> kFaultSensorError
   static const uint16_t kConf1 = 0x0180;      // BURST_SEL = X|Y; everything else off
   static const uint16_t kProbePattern = 0xA53C;
+  static const uint32_t kVerifyEverySamples = 32;  // ~64 ms at the default 2-tick period
 
   // Everything derived from a SensorConfig. Working it out costs ~10k
   // Cortex-M3 instructions (a float search over gain/resolution and 64-bit
@@ -116,6 +126,7 @@ class Mlx90393Driver {
   uint32_t transactions_last_step() const { return txns_; }
   uint32_t not_ready() const { return not_ready_; }  // RM answered "not ready"
   uint32_t errors() const { return errors_; }        // ERROR / malformed answers seen
+  uint32_t power_losses() const { return power_losses_; }  // re-inits caused by a probe mismatch
 
  private:
   bool txn(I2cBus& bus, const uint8_t* tx, uint8_t tx_len, uint8_t* rx, uint8_t rx_len);
@@ -127,6 +138,8 @@ class Mlx90393Driver {
   bool start_measurement(I2cBus& bus);
   void restart_measurement(I2cBus& bus);
   bool read_measurement(I2cBus& bus, FieldSample* out, bool* got);
+  bool verify_registers(I2cBus& bus);  // false: the chip was reset (re-init started) or a fault
+  void verify_in_gap(I2cBus& bus);     // the same check in a between-samples step
   void do_init_step(I2cBus& bus);
   void do_stream_step(I2cBus& bus, FieldSample* out, bool* got);
   uint16_t conf0() const;
@@ -160,11 +173,15 @@ class Mlx90393Driver {
   int16_t last_raw_x_;
   int16_t last_raw_y_;
   uint16_t probe_value_;
+  bool lost_conversion_;           // the last RM found no measurement running
+  bool gap_verify_refused_;        // the chip answered RR during a conversion with ERROR
+  uint32_t samples_since_verify_;
 
   uint32_t samples_;
   uint32_t reinits_;
   uint32_t not_ready_;
   uint32_t errors_;
+  uint32_t power_losses_;
 };
 
 }  // namespace meeso

@@ -1,7 +1,7 @@
 // MLX90393 datasheet facts in one place, shared by the driver (core) and the
-// register-level emulator (native), so the two cannot drift apart. Every
-// number cites /work/shared/facts/mlx90393-and-due.md, section A (the facts
-// sheet), which in turn cites the datasheet Rev002 and the reference drivers.
+// register-level emulator (native), so the two cannot drift apart. The tags
+// A1..A8 refer to the sections of docs/mlx90393.md, which cites the Melexis
+// MLX90393 datasheet (and, where it is silent, the reference drivers).
 // Also holds the I2C transaction timing model both sides use to agree on when
 // a command reaches the chip (the sample timestamps depend on it).
 #ifndef MEESO_CORE_MLX90393_REGS_H
@@ -56,12 +56,14 @@ static const uint8_t kRegConf0 = 0x00;
 static const uint8_t kRegConf1 = 0x01;
 static const uint8_t kRegConf2 = 0x02;
 static const uint8_t kRegUserFirst = 0x0A;  // 0x0A..0x1F free for user data (RIOT uses 0x0A as a probe)
-static const uint8_t kRegCount = 0x20;      // RAM words the emulator models
+static const uint8_t kRegCustomerCount = 0x20;  // 0x00..0x1F: the customer area (RAM, HS/HR with NV)
+static const uint8_t kRegCount = 0x40;          // 0x20..0x3F: the Melexis area, readable, not writable
+static const uint8_t kRegTref = 0x24;           // reference temperature word (RIOT's temperature formula)
 inline uint8_t reg_addr_byte(uint8_t reg) { return static_cast<uint8_t>(reg << 2); }
 
 // Register 0.
 static const uint16_t kHallconfMask = 0x000F;
-static const uint16_t kHallconfDefault = 0xC;  // the only HALLCONF the sensitivity table (A6) covers
+static const uint16_t kHallconfDefault = 0xC;  // power-up value, and the one the driver writes (A6)
 static const uint8_t kGainShift = 4;
 static const uint16_t kGainMask = 0x0070;
 static const uint16_t kZSeriesBit = 0x0080;
@@ -103,23 +105,59 @@ inline uint16_t conf2_word(uint8_t osr, uint8_t dig_filt, uint8_t res_xyz, uint8
                                ((res_xyz & 0x3u) << kResZShift) | ((osr2 & 0x3u) << kOsr2Shift));
 }
 
-// --- A6: sensitivity at HALLCONF 0xC, uT per LSB at RES 0, by GAIN_SEL -----
-// RES = n multiplies the LSB by 2^n (A6).
-static const float kLsbXyRes0Ut[8] = {0.751f, 0.601f, 0.451f, 0.376f, 0.300f, 0.250f, 0.200f, 0.150f};
-static const float kLsbZRes0Ut[8] = {1.210f, 0.968f, 0.726f, 0.605f, 0.484f, 0.403f, 0.323f, 0.242f};
+// --- A6: sensitivity, uT per LSB, by [GAIN_SEL][RES] ------------------------
+// The datasheet's sensitivity table, not RES0 x 2^RES: the two differ in
+// places (GAIN 6 RES 1: 0.401, not 0.400; GAIN 1 RES 3: 4.840, not 4.808).
+static const float kLsbXyUt[8][4] = {
+    {0.751f, 1.502f, 3.004f, 6.009f}, {0.601f, 1.202f, 2.403f, 4.840f},
+    {0.451f, 0.901f, 1.803f, 3.605f}, {0.376f, 0.751f, 1.502f, 3.004f},
+    {0.300f, 0.601f, 1.202f, 2.403f}, {0.250f, 0.501f, 1.001f, 2.003f},
+    {0.200f, 0.401f, 0.801f, 1.602f}, {0.150f, 0.300f, 0.601f, 1.202f},
+};
+static const float kLsbZUt[8][4] = {
+    {1.210f, 2.420f, 4.840f, 9.680f}, {0.968f, 1.936f, 3.872f, 7.744f},
+    {0.726f, 1.452f, 2.904f, 5.808f}, {0.605f, 1.210f, 2.420f, 4.840f},
+    {0.484f, 0.968f, 1.936f, 3.872f}, {0.403f, 0.807f, 1.613f, 3.227f},
+    {0.323f, 0.645f, 1.291f, 2.581f}, {0.242f, 0.484f, 0.968f, 1.936f},
+};
+// HALLCONF = 0x0 (the other documented Hall-plate setting). The reference
+// drivers disagree on this table (A6); the emulator uses it, the driver never
+// selects HALLCONF 0x0.
+static const float kLsbXyHc0Ut[8][4] = {
+    {0.787f, 1.573f, 3.146f, 6.292f}, {0.629f, 1.258f, 2.517f, 5.034f},
+    {0.472f, 0.944f, 1.888f, 3.775f}, {0.393f, 0.787f, 1.573f, 3.146f},
+    {0.315f, 0.629f, 1.258f, 2.517f}, {0.262f, 0.524f, 1.049f, 2.097f},
+    {0.210f, 0.419f, 0.839f, 1.678f}, {0.157f, 0.315f, 0.629f, 1.258f},
+};
+static const float kLsbZHc0Ut[8][4] = {
+    {1.267f, 2.534f, 5.068f, 10.137f}, {1.014f, 2.027f, 4.055f, 8.109f},
+    {0.760f, 1.521f, 3.041f, 6.082f},  {0.634f, 1.267f, 2.534f, 5.068f},
+    {0.507f, 1.014f, 2.027f, 4.055f},  {0.422f, 0.845f, 1.689f, 3.379f},
+    {0.338f, 0.676f, 1.352f, 2.703f},  {0.253f, 0.507f, 1.014f, 2.027f},
+};
+static const uint8_t kHallconfAlt = 0x0;
 
-inline float lsb_xy_ut(uint8_t gain_sel, uint8_t res) {
-  return kLsbXyRes0Ut[gain_sel & 7u] * static_cast<float>(1u << (res & 3u));
+// HALLCONF 0xC, the setting the driver writes.
+inline float lsb_xy_ut(uint8_t gain_sel, uint8_t res) { return kLsbXyUt[gain_sel & 7u][res & 3u]; }
+inline float lsb_z_ut(uint8_t gain_sel, uint8_t res) { return kLsbZUt[gain_sel & 7u][res & 3u]; }
+// By HALLCONF: 0x0 has its own table; every other value is reported as
+// unsupported by the emulator and read with the 0xC table.
+inline bool hallconf_documented(uint8_t hallconf) {
+  return hallconf == kHallconfDefault || hallconf == kHallconfAlt;
 }
-inline float lsb_z_ut(uint8_t gain_sel, uint8_t res) {
-  return kLsbZRes0Ut[gain_sel & 7u] * static_cast<float>(1u << (res & 3u));
+inline float lsb_ut(uint8_t hallconf, bool z_axis, uint8_t gain_sel, uint8_t res) {
+  if (hallconf == kHallconfAlt) {
+    return z_axis ? kLsbZHc0Ut[gain_sel & 7u][res & 3u] : kLsbXyHc0Ut[gain_sel & 7u][res & 3u];
+  }
+  return z_axis ? lsb_z_ut(gain_sel, res) : lsb_xy_ut(gain_sel, res);
 }
 
-// --- A5: raw word decoding by RES (TCMP_EN = 0) -----------------------------
-// RES 0/1: two's complement. RES 2: unsigned, 0x8000 = zero field. RES 3:
-// unsigned, 0x4000 = zero field. The RES 3 centre implies a 15-bit span
-// (0..0x7FFF), so its usable magnitude is 16383 counts (derived).
-inline int32_t decode_raw(uint16_t word, uint8_t res) {
+// --- A5: raw word format ------------------------------------------------------
+// TCMP_EN = 0: RES 0/1 two's complement; RES 2 unsigned with 0x8000 = zero
+// field; RES 3 unsigned with 0x4000 = zero field. TCMP_EN = 1: unsigned with
+// 0x8000 = zero field at every RES.
+inline int32_t decode_raw(uint16_t word, uint8_t res, bool tcmp = false) {
+  if (tcmp) return static_cast<int32_t>(word) - 0x8000;
   switch (res & 3u) {
     case 0:
     case 1:
@@ -130,14 +168,26 @@ inline int32_t decode_raw(uint16_t word, uint8_t res) {
       return static_cast<int32_t>(word) - 0x4000;
   }
 }
-// Largest |counts| a RES setting can represent without clipping.
-inline int32_t full_scale_counts(uint8_t res) { return (res & 3u) == 3u ? 16383 : 32767; }
-// Inverse of decode_raw for in-range counts (the emulator's encoder).
-inline uint16_t encode_raw(int32_t counts, uint8_t res) {
+// The output range (A5): +-22000 counts at RES 2 and +-11000 at RES 3 (the
+// chip's ADC range seen through the RES divider); RES 0/1 are limited by the
+// 16-bit word itself. A setting "fits" a field only inside this range.
+inline int32_t full_scale_counts(uint8_t res) {
+  switch (res & 3u) {
+    case 2:
+      return 22000;
+    case 3:
+      return 11000;
+    default:
+      return 32767;
+  }
+}
+// Inverse of decode_raw, saturating at the output range (the emulator's encoder).
+inline uint16_t encode_raw(int32_t counts, uint8_t res, bool tcmp = false) {
   const int32_t fs = full_scale_counts(res);
-  const int32_t lo = ((res & 3u) <= 1u) ? -32768 : -fs - 1;
+  const int32_t lo = ((res & 3u) <= 1u) ? -32768 : -fs;
   if (counts > fs) counts = fs;
   if (counts < lo) counts = lo;
+  if (tcmp) return static_cast<uint16_t>(counts + 0x8000);
   switch (res & 3u) {
     case 0:
     case 1:
@@ -193,6 +243,15 @@ inline bool osr_dig_filt_legal(uint8_t osr, uint8_t dig_filt) {
   if (osr == 1u && dig_filt == 0u) return false;
   return true;
 }
+
+// --- A8: busy times ---------------------------------------------------------
+// After RT the chip reloads its RAM from NV like a power-on reset (POR <= 1.6
+// ms); the soft-reset time itself is not specified, so the emulator takes the
+// POR bound [assumption]. HS programs the NV memory; no figure was found
+// [assumption: 15 ms, longer than typical EEPROM programming]. A busy chip
+// does not acknowledge new commands.
+static const uint32_t kRtBusyUs = 1600;
+static const uint32_t kHsBusyUs = 15000;
 
 // --- A5: temperature --------------------------------------------------------
 // 46244 LSB at 25 degC, 45.2 LSB/degC (the TY/AVSA formula; RIOT differs).
