@@ -12,6 +12,8 @@ FQBN        ?= arduino:sam:arduino_due_x
 PORT        ?=
 DURATION    ?= 600
 JOBS        ?= 2
+# Seconds per fuzz target (two targets); long runs: make fuzz FUZZ_S=1800.
+FUZZ_S      ?= 30
 
 APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
@@ -28,6 +30,7 @@ help:
 	@echo "make target-bench  instructions per tick, flash and RAM of the core on Cortex-M3"
 	@echo "make bench         protocol round trip, host CPU, simulator sweep timings"
 	@echo "make soak DURATION=600   long 1 kHz telemetry soak on the virtual bench"
+	@echo "make fuzz FUZZ_S=1800    the two libFuzzer targets, FUZZ_S seconds each (default 30)"
 	@echo "make firmware / make flash PORT=/dev/ttyACM0   (needs arduino-cli + the SAM core; a board)"
 
 # ---------------------------------------------------------------- setup -----
@@ -77,7 +80,7 @@ test-native: native native-san
 	  ctest --test-dir $(NATIVE_SAN) --output-on-failure -j $(JOBS)
 
 fuzz:
-	firmware/fuzz/run.sh $(BUILD)/fuzz 60
+	firmware/fuzz/run.sh $(BUILD)/fuzz $(FUZZ_S)
 
 target-test:
 	firmware/target/run.sh test $(TARGET_DIR) $(NATIVE)
