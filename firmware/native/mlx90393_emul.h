@@ -1,9 +1,9 @@
 // Register-level MLX90393 emulator, an I2C target on the emulated bus.
 //
-// What it models (docs/mlx90393.md, sections A2-A8, from the MLX90393
-// datasheet): the command set (NOP, SB, SWOC, SM, RM, RR, WR, EX, HR, HS, RT;
-// unknown commands are ACKed and answered with ERROR), the status byte (mode
-// bits, ERROR, RS only in the answer to RT, D1:D0 = data byte count), the 32
+// What it models (docs/reference/mlx90393.md; tags A2-A7 = its §2-§7):
+// the command set (NOP, SB, SWOC, SM, RM, RR, WR, EX, HR, HS, RT; unknown
+// commands are ACKed and answered with ERROR), the status byte (mode bits,
+// ERROR, RS only in the answer to RT, D1:D0 = data byte count), the 32
 // customer RAM registers loaded from an NV image at power-up / RT / HR, the
 // read-only Melexis area 0x20..0x3F, busy times after RT and HS (commands are
 // not acknowledged meanwhile), single measurements with the

@@ -1,5 +1,5 @@
 // The points where the emulator used to depart from the MLX90393 datasheet,
-// each tested against the datasheet's own numbers (docs/mlx90393.md gives the
+// each tested against the datasheet's own numbers (docs/reference/mlx90393.md gives the
 // section of the datasheet each one comes from), and the driver behaviour
 // those points force: power-loss detection without RS, and the headroom of the
 // default gain/resolution at the documented sensor placement.
@@ -180,7 +180,7 @@ TEST(MlxDatasheet, MelexisAreaIsReadableNotWritableNotStored) {
   EXPECT_NE(0x1234, v);
 }
 
-// --- A8: busy after RT and HS ----------------------------------------------------
+// --- A2: busy after RT and HS ----------------------------------------------------
 
 TEST(MlxDatasheet, RtAndHsLeaveTheChipBusy) {
   Chip c;

@@ -1,7 +1,7 @@
 // The MLX90393 driver against the register-level emulator: configuration,
 // init sequence, pacing, timestamps, every fault and its recovery. Expected
-// numbers come from the datasheet summary (docs/mlx90393.md, A5-A7) and the
-// I2C model (22.5 us per byte), worked by hand in comments.
+// numbers come from docs/reference/mlx90393.md (§6/§7; a tag An below is
+// its §n) and the I2C model (22.5 us per byte), worked by hand in comments.
 #include <gtest/gtest.h>
 
 #include <cmath>

@@ -1,7 +1,7 @@
-// The register-level MLX90393 emulator against the datasheet semantics
-// summarised in docs/mlx90393.md (A2-A8). Commands are sent by hand over the
-// emulated bus at chosen times. The datasheet points the emulator once got
-// wrong have their own tests in test_mlx90393_datasheet.cpp.
+// The register-level MLX90393 emulator against the datasheet as restated in
+// docs/reference/mlx90393.md (tags A2-A7 = its §2-§7). Commands are sent by
+// hand over the emulated bus at chosen times. The datasheet points the
+// emulator once got wrong have their own tests in test_mlx90393_datasheet.cpp.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -244,7 +244,7 @@ TEST(MlxEmul, ResetRestoresNvDefaultsAndAbortsMeasurement) {
   const uint8_t st = c.one(100, kCmdRt);
   EXPECT_TRUE(st & kStatusRs);  // the RT's own answer reports the reset
   uint16_t v = 0;
-  EXPECT_FALSE(c.rr(3000, kRegConf0, &v) & kStatusRs);  // after the RT busy time (A8)
+  EXPECT_FALSE(c.rr(3000, kRegConf0, &v) & kStatusRs);  // after the RT busy time (A2)
   EXPECT_EQ(v, kConf0Default);
   uint8_t d[4];
   EXPECT_TRUE(c.one(4000, kCmdRm | kAxisXY, d, 4) & kStatusError);  // nothing measured any more
@@ -254,7 +254,7 @@ TEST(MlxEmul, MemoryStoreAndRecall) {
   Chip c;
   c.setup(7, 0);
   c.wr(10, kRegConf0, conf0_word(2));
-  c.one(20, kCmdHs);  // busy 15 ms storing (A8)
+  c.one(20, kCmdHs);  // busy 15 ms storing (A2)
   c.wr(20000, kRegConf0, conf0_word(5));
   c.one(20040, kCmdHr);
   uint16_t v = 0;

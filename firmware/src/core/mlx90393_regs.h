@@ -1,7 +1,7 @@
 // MLX90393 datasheet facts in one place, shared by the driver (core) and the
-// register-level emulator (native), so the two cannot drift apart. The tags
-// A1..A8 refer to the sections of docs/mlx90393.md, which cites the Melexis
-// MLX90393 datasheet (and, where it is silent, the reference drivers).
+// register-level emulator (native), so the two cannot drift apart. Every
+// number cites docs/reference/mlx90393.md (a tag An below is its §n), which
+// restates the Melexis datasheet and, where it is silent, public drivers.
 // Also holds the I2C transaction timing model both sides use to agree on when
 // a command reaches the chip (the sample timestamps depend on it).
 #ifndef MEESO_CORE_MLX90393_REGS_H
@@ -244,7 +244,7 @@ inline bool osr_dig_filt_legal(uint8_t osr, uint8_t dig_filt) {
   return true;
 }
 
-// --- A8: busy times ---------------------------------------------------------
+// --- A2: busy times ---------------------------------------------------------
 // After RT the chip reloads its RAM from NV like a power-on reset (POR <= 1.6
 // ms); the soft-reset time itself is not specified, so the emulator takes the
 // POR bound [assumption]. HS programs the NV memory; no figure was found

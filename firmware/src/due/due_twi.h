@@ -1,10 +1,10 @@
 // I2C master on the Due's TWI1 (pins 20 SDA / 21 SCL, the `Wire` pins) driven
 // directly through the peripheral registers. Why not Wire: its "timeouts" are
-// loop counts, not time (docs/mlx90393.md, "Arduino Due"), it cannot be used
-// from the tick ISR while loop() uses it, it blocks for unknown times on a
-// stuck bus, and it has no bus clear. Here every transaction is bounded by the
-// DWT cycle counter, and the recovery policy (i2c_master.h) clears the bus at
-// begin() and after every timeout.
+// loop counts, not time (docs/reference/due.md §3), it cannot be used from the tick ISR
+// while loop() uses it, it blocks for unknown times on a stuck bus, and it has
+// no bus clear. Here every transaction is bounded by the DWT cycle counter,
+// and the recovery policy (i2c_master.h) clears the bus at begin() and after
+// every timeout.
 #ifndef MEESO_DUE_TWI_H
 #define MEESO_DUE_TWI_H
 
@@ -32,8 +32,8 @@ class DuePioLines : public I2cLines {
 class DueTwiPort {
  public:
   // Longest legitimate transaction (MLX90393 RM of X+Y: 2 + 6 bytes, ~180 us
-  // at 400 kHz) times ~3. Kept well under the 1 ms tick so a stuck bus still
-  // lets the tick finish and put 0 V on the DAC at the next edge.
+  // at 400 kHz, docs/reference/mlx90393.md §7) times ~3. Kept well under the 1 ms tick so a stuck
+  // bus still lets the tick finish and put 0 V on the DAC at the next edge.
   static const uint32_t kTimeoutUs = 600;
 
   I2cStatus raw_transfer(uint8_t addr7, const uint8_t* tx, uint8_t tx_len, uint8_t* rx,
