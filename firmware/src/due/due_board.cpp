@@ -28,9 +28,9 @@ DueBoard* g_board = 0;
 // room for USB scheduling. The UART carries 10 bits per byte.
 const uint32_t kUsbBytesPerS = 400000;
 const uint32_t kUartBytesPerS = kUartBaud / 10;
-// The core's UART TX ring (RingBuffer.h SERIAL_BUFFER_SIZE): empty when
+// The core's UART TX ring (RingBuffer.h, 128 bytes): empty when
 // availableForWrite() reports all but the one slot a ring keeps free.
-const int kUartRingBytes = 128;
+const int kUartRingBytes = SERIAL_BUFFER_SIZE;
 
 Tc* const kTickTc = TC1;                 // block TC1 ...
 const uint32_t kTickChannel = 0;         // ... channel 0 = TC3
