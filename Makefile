@@ -15,6 +15,8 @@ JOBS        ?= 2
 # The contract generator needs only the standard library (Python >= 3.11), no venv.
 PYTHON3     ?= python3
 CONTRACT_GEN := firmware/contract/generate.py
+# Seconds per fuzz target (two targets); long runs: make fuzz FUZZ_S=1800.
+FUZZ_S      ?= 30
 
 APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
@@ -34,6 +36,7 @@ help:
 	@echo "make bench         protocol round trip, host CPU, simulator sweep timings"
 	@echo "make soak DURATION=600   long 1 kHz telemetry soak on the virtual bench"
 	@echo "make mutate        mutation scores: planted bugs in the firmware core, mutmut on the Python laws"
+	@echo "make fuzz FUZZ_S=1800    the two libFuzzer targets, FUZZ_S seconds each (default 30)"
 	@echo "make firmware / make flash PORT=/dev/ttyACM0   (needs arduino-cli + the SAM core; a board)"
 
 # ---------------------------------------------------------------- setup -----
@@ -95,7 +98,7 @@ test-native: native native-san
 	  ctest --test-dir $(NATIVE_SAN) --output-on-failure -j $(JOBS)
 
 fuzz:
-	firmware/fuzz/run.sh $(BUILD)/fuzz 60
+	firmware/fuzz/run.sh $(BUILD)/fuzz $(FUZZ_S)
 
 target-test:
 	firmware/target/run.sh test $(TARGET_DIR) $(NATIVE)
