@@ -24,7 +24,7 @@ void VirtualDue::after_service_() {
   s.ring_empty = board_.device_pending() == 0;
   s.uart_sent = board_.driver_pending() == 0;
   s.usb_sent = true;  // the native link has one driver stage, modelled as the UART's
-  if (due::reset_may_fire(s, reset_wait_ticks_ * Firmware::kTickUs)) reset();
+  if (due::reset_may_fire(s, reset_wait_ticks_ * kTickUs)) reset();
 }
 
 void VirtualDue::step() {

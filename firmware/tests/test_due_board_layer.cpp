@@ -189,7 +189,7 @@ TEST(DueTick, RcGivesExactlyOneMillisecond) {
   const uint64_t period = up_rc_period_clocks(meeso::due::kTickRc);
   // TIMER_CLOCK1 = MCK / 2 = 42 MHz.
   EXPECT_EQ(42000000u, meeso::due::kTickClockHz);
-  EXPECT_EQ(static_cast<uint64_t>(meeso::Firmware::kTickUs) * 1000u,
+  EXPECT_EQ(static_cast<uint64_t>(meeso::kTickUs) * 1000u,
             period * 1000000000ull / meeso::due::kTickClockHz);
   EXPECT_EQ(0u, (period * 1000000000ull) % meeso::due::kTickClockHz);
 }
