@@ -27,6 +27,20 @@ class MalformedLine(MeesoError):  # noqa: N818 - reads better at call sites than
         super().__init__(f"malformed line from the device ({reason}): {shown!r}")
 
 
+class LineCrcError(MalformedLine):
+    """A line from the device failed its CRC check: it was corrupted on the way (noise on
+    the link, a reset in the middle of the line). Its content cannot be trusted."""
+
+    def __init__(self, line_crc: str, content_crc: int, line: str) -> None:
+        self.line_crc = line_crc
+        self.content_crc = content_crc
+        super().__init__(
+            f"CRC mismatch: the line says {line_crc}, its content gives {content_crc:04X}; "
+            "it was corrupted on the way",
+            line,
+        )
+
+
 class ConnectionProblem(MeesoError):  # noqa: N818 - a category, not one error
     """Anything that keeps the host from talking to a board."""
 
@@ -79,14 +93,20 @@ class ConnectionLost(ConnectionProblem):
         super().__init__(msg + "; reconnect the board and run the command again")
 
 
+SERIAL_TIMEOUT_ADVICE = (
+    "is the meeso firmware running on this port? (try `meeso info`, or `meeso flash`)"
+)
+
+
 class ReplyTimeout(ConnectionProblem, TimeoutError):  # noqa: N818
-    def __init__(self, request: str, timeout_s: float, attempts: int) -> None:
+    def __init__(
+        self, request: str, timeout_s: float, attempts: int, advice: str = SERIAL_TIMEOUT_ADVICE
+    ) -> None:
         self.request = request
         self.timeout_s = timeout_s
         self.attempts = attempts
         super().__init__(
-            f"no reply to {request!r} within {timeout_s:g} s ({attempts} attempt(s)); is the "
-            "meeso firmware running on this port? (try `meeso info`, or `meeso flash`)"
+            f"no reply to {request!r} within {timeout_s:g} s ({attempts} attempt(s)); {advice}"
         )
 
 
@@ -101,28 +121,100 @@ class ProtocolMismatchError(ConnectionProblem):
 
 
 class DeviceError(MeesoError):
-    """The device answered with a coded error (`err <code> <NAME> <detail>`)."""
+    """The device answered with a coded error (`err <code> <NAME> <detail>`).
+
+    `device_error` picks the subclass by the code (docs/protocol.md, "Replies"); a code
+    this host does not know gives a plain DeviceError. The device's state is unchanged
+    after any error reply.
+    """
+
+    CODE = 0  # the subclasses' wire code
+    HINT = ""
 
     def __init__(self, code: int, name: str, detail: str, request: str = "") -> None:
         self.code = code
         self.name = name
         self.detail = detail
         self.request = request
-        hint = _HINTS.get(name, "")
         where = f" (request {request!r})" if request else ""
         msg = f"device refused{where}: {name} ({code}) {detail}".rstrip()
-        if hint:
-            msg += f"; {hint}"
+        if self.HINT:
+            msg += f"; {self.HINT}"
         super().__init__(msg)
 
 
-_HINTS = {
-    "E_UNKNOWN": "see `meeso params` for the parameter names or `meeso --help` for commands",
-    "E_ARG": "check the argument format (numbers like 2.5, enum names, 0/1 for booleans)",
-    "E_RANGE": "use a value inside the allowed range",
-    "E_BUSY": "the device was still applying the previous change; retry",
-    "E_FAULT": "a fault is active; `meeso status` shows it; fix the cause, then `meeso clear`",
-    "E_CRC": "the line was corrupted on the way; retry",
-    "E_TOOLONG": "the line exceeded 120 bytes",
-    "E_READONLY": "this parameter cannot be set",
+class UnknownNameError(DeviceError):
+    """E_UNKNOWN: unknown command or parameter name."""
+
+    CODE = 1
+    HINT = "see `meeso params` for the parameter names or `meeso --help` for commands"
+
+
+class ArgumentError(DeviceError):
+    """E_ARG: malformed or missing argument."""
+
+    CODE = 2
+    HINT = "check the argument format (numbers like 2.5, enum names, 0/1 for booleans)"
+
+
+class OutOfRangeError(DeviceError):
+    """E_RANGE: a value out of its range (the detail gives the allowed one)."""
+
+    CODE = 3
+    HINT = "use a value inside the allowed range"
+
+
+class BusyError(DeviceError):
+    """E_BUSY: the previous change had not reached the control tick yet (the client
+    retries it; this is raised only when the device stayed busy)."""
+
+    CODE = 4
+    HINT = "the device was still applying the previous change; retry"
+
+
+class FaultActiveError(DeviceError):
+    """E_FAULT: refused while a fault is active (reserved in protocol 1)."""
+
+    CODE = 5
+    HINT = "a fault is active; `meeso status` shows it; fix the cause, then `meeso clear`"
+
+
+class RequestCrcError(DeviceError):
+    """E_CRC: the device found the request's CRC wrong (corrupted on the way there)."""
+
+    CODE = 6
+    HINT = "the line was corrupted on the way; retry"
+
+
+class LineTooLongError(DeviceError):
+    """E_TOOLONG: the request line exceeded the device's limit."""
+
+    CODE = 7
+    HINT = "the line exceeded 120 bytes"
+
+
+class ReadOnlyError(DeviceError):
+    """E_READONLY: the parameter cannot be set with `set`."""
+
+    CODE = 8
+    HINT = "this parameter cannot be set"
+
+
+DEVICE_ERRORS: dict[int, type[DeviceError]] = {
+    cls.CODE: cls
+    for cls in (
+        UnknownNameError,
+        ArgumentError,
+        OutOfRangeError,
+        BusyError,
+        FaultActiveError,
+        RequestCrcError,
+        LineTooLongError,
+        ReadOnlyError,
+    )
 }
+
+
+def device_error(code: int, name: str, detail: str, request: str = "") -> DeviceError:
+    """The exception for an error reply, chosen by its code (never by its name or text)."""
+    return DEVICE_ERRORS.get(code, DeviceError)(code, name, detail, request)

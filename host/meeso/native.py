@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import MeesoError
+from .protocol import Client, PipeLink, Reply
 
 ABI_VERSION = 2  # MEESO_NATIVE_ABI_VERSION of meeso_native.h
 LIB_ENV = "MEESO_NATIVE_LIB"
@@ -33,6 +34,10 @@ FAULTS = {
     "unplug": 6,
 }
 MODE_NAMES = ("off", "dc", "sine", "square", "delay")
+TICK_S = 0.001  # one step of the native firmware's simulated clock
+NO_REPLY_ADVICE = (
+    "the native firmware did not answer in simulated time (a firmware bug: `make test-native`)"
+)
 
 
 class NativeLibraryError(MeesoError):
@@ -203,6 +208,7 @@ class NativeFirmware:
         self._h: int | None = handle
         self._rxbuf = (ctypes.c_uint8 * 4096)()
         self.seed = seed
+        self._client: Client | None = None
 
     @property
     def handle(self) -> int:
@@ -310,22 +316,21 @@ class NativeFirmware:
         return NativeState(**{name: getattr(st, name) for name, _ in _State._fields_})
 
     # ------------------------------------------------------ conveniences ---
-    def command(self, line: str, *, max_ticks: int = 50) -> str:
-        """Send one protocol line and return the first reply line (test helper;
-        advances simulated time until the reply appears)."""
-        data = line.encode("ascii")
-        if not data.endswith(b"\n"):
-            data += b"\n"
-        sent = 0
-        out = b""
-        for _ in range(max_ticks):
-            if sent < len(data):
-                sent += self.rx_write_fitting(data[sent:])
-            self.service()
-            out += self.tx_read()
-            for raw in out.split(b"\n")[:-1]:  # complete lines only
-                text = raw.decode("ascii", "replace").strip()
-                if text.startswith(("ok", "err", "@")):
-                    return text
-            self.step(1)
-        raise NativeLibraryError(f"no reply to {line!r} within {max_ticks} ticks")
+    def request(self, body: str, *, max_ticks: int = 50) -> Reply:
+        """Send one command through the protocol client and return its `ok` reply; an
+        error reply raises its DeviceError subclass. The device answers in service()
+        at once; while it has not, simulated time advances a tick at a time (the field
+        stays as last set). E_BUSY is retried a tick later, up to 20 times."""
+        if self._client is None:
+            link = PipeLink(self.rx_write_fitting, self.tx_read, self.service, self._one_tick)
+            self._client = Client(
+                link,
+                retries=0,
+                busy_retries=19,
+                on_busy=self._one_tick,
+                timeout_advice=NO_REPLY_ADVICE,
+            )
+        return self._client.request(body, timeout_s=max_ticks * TICK_S)
+
+    def _one_tick(self) -> None:
+        self.step(1)

@@ -1,21 +1,44 @@
-"""The meeso wire protocol, version 1 (docs/protocol.md): pure functions, no I/O.
+"""The meeso wire protocol, version 1 (docs/protocol.md): the host's one protocol client.
 
-Requests are `@id body*CRC\\n`; device lines end in `*CRC\\r\\n` and are replies
-(`ok ...` / `err ...`, optionally prefixed `@id `), telemetry (`T ...`) or
-events (`! ...`). Every parse failure raises MalformedLine and nothing else.
+Every line the host sends or reads goes through this module. Requests are
+`@id body*CRC\n`; device lines end in `*CRC\r\n` and are replies (`ok ...` /
+`err ...`, optionally prefixed `@id `), telemetry (`T ...`) or events (`! ...`).
+
+- framing: `build_request`, `LineSplitter` (bytes -> lines);
+- checking and parsing: `parse_line` (the CRC of every device line is checked;
+  any failure raises MalformedLine, a CRC mismatch its subclass LineCrcError);
+- errors: `device_error` turns an `err` reply into the exception class of its code;
+- the request loop: `Client` (fresh id per attempt, E_BUSY and lost replies retried,
+  a corrupt reply to our id retried and raised if it persists) over any `Exchange`:
+  the serial `Transport` or `PipeLink` (a byte pipe in simulated time, the native
+  firmware's).
+
+Only `Client.on_busy` and the exchange do I/O; the rest is pure.
 """
 
 from __future__ import annotations
 
 import binascii
+import itertools
 import math
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from .errors import MalformedLine, UsageError
+from .errors import (
+    SERIAL_TIMEOUT_ADVICE,
+    DeviceError,
+    LineCrcError,
+    MalformedLine,
+    ReplyTimeout,
+    UsageError,
+    device_error,
+)
 
 PROTO_VERSION = 1
 MAX_LINE_BYTES = 120  # device limit on a line, terminator excluded
 MAX_ID_CHARS = 8
+MAX_UNTERMINATED_BYTES = 4096  # bytes without a line end: garbage, dropped
 
 FAULT_NAMES: dict[int, str] = {
     0x01: "sensor_nak",
@@ -195,7 +218,7 @@ def strip_crc(line: str, *, require_crc: bool = True) -> str:
     expected = _to_hex(crc_text, "crc")
     actual = crc16(content.encode("ascii"))
     if expected != actual:
-        raise MalformedLine(f"crc mismatch: line says {crc_text}, content gives {actual:04X}", line)
+        raise LineCrcError(crc_text, actual, line)
     return content
 
 
@@ -281,3 +304,187 @@ def parse_line(raw: bytes | str, *, require_crc: bool = True) -> Line:
         if not words:
             raise MalformedLine("id without a reply", content)
     return _parse_reply(req_id, words, content)
+
+
+# ------------------------------------------------------------------ values --
+Value = int | float | str
+
+
+def parse_value(text: str) -> Value:
+    """Device value text -> int, float or (enum) name."""
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def format_value(value: Value | bool) -> str:
+    """A value as a request writes it."""
+    if isinstance(value, bool):
+        return "1" if value else "0"
+    if isinstance(value, float):
+        # 8 significant digits covers a float's ~7.2 without binary noise.
+        text = f"{value:.8g}"
+        return "0" if text == "-0" else text
+    return str(value)
+
+
+# ----------------------------------------------------------------- framing --
+class LineSplitter:
+    """Bytes from the device -> complete lines (terminator removed, empty lines skipped).
+
+    A line ends at `\n`, `\r\n` or `\r`; bytes without a terminator in sight are
+    kept until MAX_UNTERMINATED_BYTES and then dropped as garbage."""
+
+    def __init__(self) -> None:
+        self._buf = b""
+
+    def feed(self, chunk: bytes) -> list[bytes]:
+        self._buf += chunk
+        if b"\n" not in chunk and b"\r" not in chunk:
+            if len(self._buf) > MAX_UNTERMINATED_BYTES:
+                self._buf = b""
+            return []
+        lines = self._buf.replace(b"\r\n", b"\n").replace(b"\r", b"\n").split(b"\n")
+        self._buf = lines.pop()
+        return [raw for raw in lines if raw]
+
+
+def reply_id_of(raw: bytes) -> str | None:
+    """The `@id` a (possibly corrupt) device line starts with, if any: whom a reply
+    that failed its check was meant for."""
+    if not raw.startswith(b"@"):
+        return None
+    word = raw[1:].split(b" ", 1)[0]
+    text = word.decode("ascii", "replace")
+    return text if _is_id(text) else None
+
+
+# ---------------------------------------------------------------- the loop --
+ReplyLine = Reply | ErrorReply
+# exchange(request line, its id, timeout_s) -> the reply with that id, or None when none
+# came within timeout_s; raises MalformedLine when the reply to that id was corrupt.
+Exchange = Callable[[bytes, str, float], ReplyLine | None]
+BUSY_PAUSE_S = 0.002
+
+
+def _pause() -> None:
+    time.sleep(BUSY_PAUSE_S)
+
+
+class Client:
+    """The request/reply loop every host-side user of the protocol goes through.
+
+    Each attempt carries a fresh `@id` and a CRC. An `err` reply raises the DeviceError
+    subclass of its code, except E_BUSY, which is retried after `on_busy()` up to
+    `busy_retries` times (all commands are idempotent). No reply, or a reply to our id
+    that fails its CRC check, is retried `retries` times; then ReplyTimeout, or the
+    LineCrcError/MalformedLine if the last attempt's reply came back corrupt.
+    """
+
+    def __init__(
+        self,
+        exchange: Exchange,
+        *,
+        retries: int = 2,
+        timeout_s: float = 1.0,
+        busy_retries: int = 200,
+        on_busy: Callable[[], None] = _pause,
+        timeout_advice: str = SERIAL_TIMEOUT_ADVICE,
+    ) -> None:
+        self.exchange = exchange
+        self.retries = retries
+        self.timeout_s = timeout_s
+        self.busy_retries = busy_retries
+        self.on_busy = on_busy
+        self.timeout_advice = timeout_advice
+        self._ids = itertools.count(1)
+
+    def next_id(self) -> str:
+        return format(next(self._ids) % 10**8, "d")
+
+    def request(
+        self, body: str, *, timeout_s: float | None = None, retries: int | None = None
+    ) -> Reply:
+        """Send one command; its `ok` reply, or a DeviceError / ReplyTimeout / MalformedLine."""
+        timeout = self.timeout_s if timeout_s is None else timeout_s
+        attempts_left = 1 + (self.retries if retries is None else retries)
+        attempts = 0
+        busy_left = self.busy_retries
+        corrupt: MalformedLine | None = None
+        while attempts_left > 0:
+            req_id = self.next_id()
+            try:
+                reply = self.exchange(build_request(body, req_id), req_id, timeout)
+            except MalformedLine as exc:
+                corrupt = exc
+                reply = None
+            else:
+                corrupt = None
+            if reply is None:
+                attempts += 1
+                attempts_left -= 1
+                continue
+            if isinstance(reply, ErrorReply):
+                if reply.code == E_BUSY and busy_left > 0:
+                    busy_left -= 1
+                    self.on_busy()
+                    continue
+                raise error_for(reply, body)
+            return reply
+        if corrupt is not None:
+            raise corrupt
+        raise ReplyTimeout(body, timeout, attempts, self.timeout_advice)
+
+
+def error_for(reply: ErrorReply, request: str = "") -> DeviceError:
+    """The exception of an error reply, by its code."""
+    return device_error(reply.code, reply.name, reply.detail, request)
+
+
+class PipeLink:
+    """An Exchange over a byte pipe that moves only when the caller moves it: the native
+    firmware in simulated time (meeso.native). Per step: write what the device takes,
+    `poll()` (the device answers), read and check the lines; no reply yet: `wait()`.
+    `timeout_s` counts simulated time, `tick_s` per step. Lines that are not the reply
+    (telemetry, events, other ids) are skipped; unparsable ones are counted."""
+
+    def __init__(
+        self,
+        write: Callable[[bytes], int],
+        read: Callable[[], bytes],
+        poll: Callable[[], None],
+        wait: Callable[[], None] = lambda: None,
+        *,
+        tick_s: float = 0.001,
+    ) -> None:
+        self._write = write
+        self._read = read
+        self._poll = poll
+        self._wait = wait
+        self.tick_s = tick_s
+        self.malformed = 0
+        self._lines = LineSplitter()
+
+    def __call__(self, request: bytes, req_id: str, timeout_s: float) -> ReplyLine | None:
+        sent = 0
+        for _ in range(max(1, round(timeout_s / self.tick_s))):
+            if sent < len(request):
+                sent += self._write(request[sent:])
+            self._poll()
+            for raw in self._lines.feed(self._read()):
+                try:
+                    line = parse_line(raw)
+                except MalformedLine:
+                    self.malformed += 1
+                    if reply_id_of(raw) == req_id:
+                        raise
+                    continue
+                if isinstance(line, (Reply, ErrorReply)) and line.req_id == req_id:
+                    return line
+            self._wait()
+        return None

@@ -1,16 +1,17 @@
 """`Rig`: the typed API over one connected meeso board.
 
-Every request carries an `@id` and a CRC; E_BUSY and timeouts are retried with
-a fresh id (all commands are idempotent). The rig remembers the device's boot
-id: a `! boot` banner or an `id` reply with another boot id means the board
-reset, which is counted, reported to a callback, and with `reapply=True`
-answered by re-sending every parameter and mode this host had set, in order
-(the output calibration as one `outcal`, never as single `set`s).
+Requests go through the protocol Client (meeso.protocol): every one carries an
+`@id` and a CRC; E_BUSY and timeouts are retried with a fresh id (all commands
+are idempotent), other error replies raise the DeviceError subclass of their
+code. The rig remembers the device's boot id: a `! boot` banner or an `id`
+reply with another boot id means the board reset, which is counted, reported
+to a callback, and with `reapply=True` answered by re-sending every parameter
+and mode this host had set, in order (the output calibration as one `outcal`,
+never as single `set`s).
 """
 
 from __future__ import annotations
 
-import itertools
 import logging
 import queue
 import threading
@@ -21,20 +22,20 @@ from types import TracebackType
 
 from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
-    E_BUSY,
     PROTO_VERSION,
-    ErrorReply,
+    Client,
     Event,
     Reply,
     TelemetryFrame,
-    build_request,
+    Value,
+    format_value,
+    parse_value,
 )
 from .transport import Transport
 
 log = logging.getLogger(__name__)
 
 ResetCallback = Callable[["Rig", str | None, str], None]
-Value = int | float | str
 
 # The output calibration: read-only to `set` (one point alone moves the 0 V
 # code), written all four at once by `outcal` and remembered as one entry.
@@ -78,28 +79,6 @@ class ParamInfo:
     min: str
     max: str
     value: str
-
-
-def parse_value(text: str) -> Value:
-    """Device value text -> int, float or (enum) name."""
-    try:
-        return int(text)
-    except ValueError:
-        pass
-    try:
-        return float(text)
-    except ValueError:
-        return text
-
-
-def format_value(value: Value | bool) -> str:
-    if isinstance(value, bool):
-        return "1" if value else "0"
-    if isinstance(value, float):
-        # 8 significant digits covers a float's ~7.2 without binary noise.
-        text = f"{value:.8g}"
-        return "0" if text == "-0" else text
-    return str(value)
 
 
 def _outcal_body(code_a: Value, volts_a: Value, code_b: Value, volts_b: Value) -> str:
@@ -212,7 +191,7 @@ class Rig:
         self.identity: Identity | None = None
         self.reapply_errors: list[str] = []
         self.events: queue.SimpleQueue[Event] = queue.SimpleQueue()
-        self._ids = itertools.count(1)
+        self._client = Client(transport.exchange)
         self._history: dict[str, str] = {}  # key -> request body, in the order last set
         self._history_lock = threading.Lock()
         self._boot_seen = threading.Condition()
@@ -226,31 +205,13 @@ class Rig:
     def request(
         self, body: str, *, timeout_s: float | None = None, retries: int | None = None
     ) -> Reply:
-        """Send one command; its `ok` reply, or DeviceError / ReplyTimeout."""
-        timeout = self.timeout_s if timeout_s is None else timeout_s
-        attempts_left = 1 + (self.retries if retries is None else retries)
-        attempts = 0
-        busy_left = 200
-        while attempts_left > 0:
-            req_id = format(next(self._ids) % 10**8, "d")
-            box = self.transport.expect(req_id)
-            try:
-                self.transport.write(build_request(body, req_id))
-                reply = self.transport.wait(box, timeout)
-            finally:
-                self.transport.forget(req_id)
-            if reply is None:
-                attempts += 1
-                attempts_left -= 1
-                continue
-            if isinstance(reply, ErrorReply):
-                if reply.code == E_BUSY and busy_left > 0:
-                    busy_left -= 1
-                    time.sleep(0.002)
-                    continue
-                raise DeviceError(reply.code, reply.name, reply.detail, body)
-            return reply
-        raise ReplyTimeout(body, timeout, attempts)
+        """Send one command; its `ok` reply, or a DeviceError subclass (by the error's
+        code) / ReplyTimeout / LineCrcError (the reply kept arriving corrupt)."""
+        return self._client.request(
+            body,
+            timeout_s=self.timeout_s if timeout_s is None else timeout_s,
+            retries=self.retries if retries is None else retries,
+        )
 
     def _command(self, body: str, record: tuple[str, str | None] | None = None) -> Reply:
         reply = self.request(body)

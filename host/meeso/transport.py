@@ -1,8 +1,11 @@
 """Serial transport: one background reader that splits lines and routes them.
 
-Replies go to whoever waits for their `@id`; telemetry goes to a bounded queue
-(overflow is counted, never blocks the reader); events go to callbacks. The
-port is opened through pyserial's `serial_for_url`, so a device path, a pty,
+Lines are split and parsed by meeso.protocol (CRC checked). Replies go to
+whoever waits for their `@id` (a reply to a waiting id that fails its check
+too, as the error, so the client retries at once); telemetry goes to a bounded
+queue (overflow is counted, never blocks the reader); events go to callbacks.
+`Transport.exchange` is the protocol Client's Exchange. The port is opened
+through pyserial's `serial_for_url`, so a device path, a pty,
 `socket://host:port` and `loop://` all work.
 """
 
@@ -20,7 +23,17 @@ from typing import TextIO
 import serial
 
 from .errors import ConnectionLost, MalformedLine, PortBusyError, PortOpenError, UsageError
-from .protocol import ErrorReply, Event, Line, Reply, TelemetryFrame, parse_line
+from .protocol import (
+    ErrorReply,
+    Event,
+    Line,
+    LineSplitter,
+    Reply,
+    ReplyLine,
+    TelemetryFrame,
+    parse_line,
+    reply_id_of,
+)
 
 log = logging.getLogger(__name__)
 
@@ -29,6 +42,7 @@ FORBIDDEN_BAUD = 1200  # opening a Due at 1200 baud erases its flash
 
 EventCallback = Callable[[Event], None]
 ReplyCallback = Callable[[Reply | ErrorReply], None]
+ReplyBox = queue.SimpleQueue[ReplyLine | MalformedLine | None]
 
 
 def open_serial(
@@ -77,7 +91,7 @@ class Transport:
         with contextlib.suppress(Exception):
             self._ser.reset_input_buffer()  # stale bytes from before we opened
         self._write_lock = threading.Lock()
-        self._pending: dict[str, queue.SimpleQueue[Reply | ErrorReply | None]] = {}
+        self._pending: dict[str, ReplyBox] = {}
         self._pending_lock = threading.Lock()
         self.telemetry: queue.Queue[TelemetryFrame] = queue.Queue(maxsize=telemetry_capacity)
         self.telemetry_enabled = threading.Event()
@@ -110,9 +124,18 @@ class Transport:
             assert self.lost is not None
             raise self.lost from exc
 
-    def expect(self, req_id: str) -> queue.SimpleQueue[Reply | ErrorReply | None]:
+    def exchange(self, line: bytes, req_id: str, timeout_s: float) -> ReplyLine | None:
+        """Send one request line and wait for the reply with its id (protocol.Exchange)."""
+        box = self.expect(req_id)
+        try:
+            self.write(line)
+            return self.wait(box, timeout_s)
+        finally:
+            self.forget(req_id)
+
+    def expect(self, req_id: str) -> ReplyBox:
         """Register interest in the reply with this id (before sending the request)."""
-        box: queue.SimpleQueue[Reply | ErrorReply | None] = queue.SimpleQueue()
+        box: ReplyBox = queue.SimpleQueue()
         with self._pending_lock:
             self._pending[req_id] = box
         self._wake.set()
@@ -122,21 +145,22 @@ class Transport:
         with self._pending_lock:
             self._pending.pop(req_id, None)
 
-    def wait(
-        self, box: queue.SimpleQueue[Reply | ErrorReply | None], timeout_s: float
-    ) -> Reply | ErrorReply | None:
-        """The reply, or None on timeout; raises ConnectionLost if the port vanished."""
+    def wait(self, box: ReplyBox, timeout_s: float) -> ReplyLine | None:
+        """The reply, or None on timeout; raises ConnectionLost if the port vanished and
+        the MalformedLine (e.g. LineCrcError) if the reply came back corrupt."""
         try:
             reply = box.get(timeout=timeout_s)
         except queue.Empty:
             reply = None
         if reply is None and self.lost is not None:
             raise self.lost
+        if isinstance(reply, MalformedLine):
+            raise reply
         return reply
 
     # ----------------------------------------------------------- reading ---
     def _reader(self) -> None:
-        buf = b""
+        lines = LineSplitter()
         while not self._closing.is_set():
             try:
                 chunk = self._ser.read(self._ser.in_waiting or 1)
@@ -148,16 +172,11 @@ class Transport:
                 return
             if not chunk:
                 continue
-            buf += chunk
-            if b"\n" not in chunk and b"\r" not in chunk:
-                if len(buf) > 4096:  # no terminator in sight: garbage, drop it
-                    buf = b""
+            complete = lines.feed(chunk)
+            if not complete:
                 continue
-            lines = buf.replace(b"\r\n", b"\n").replace(b"\r", b"\n").split(b"\n")
-            buf = lines.pop()
-            for raw in lines:
-                if raw:
-                    self._dispatch(raw)
+            for raw in complete:
+                self._dispatch(raw)
             if self.telemetry_enabled.is_set() and not self._pending:
                 # While only telemetry flows, read in batches: one wake-up per few
                 # frames instead of per frame keeps the host's CPU share small. A
@@ -181,6 +200,12 @@ class Transport:
             self.malformed += 1
             self.last_malformed = exc
             log.debug("%s", exc)
+            req_id = reply_id_of(raw)
+            if req_id is not None:
+                with self._pending_lock:
+                    corrupt_box = self._pending.pop(req_id, None)
+                if corrupt_box is not None:
+                    corrupt_box.put(exc)
             return
         if isinstance(line, TelemetryFrame):
             if self.telemetry_enabled.is_set():

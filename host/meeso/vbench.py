@@ -36,6 +36,7 @@ import numpy as np
 
 from .field_sources import FieldSource, FieldTuple, as_source, calibration_params, load_source
 from .native import NativeFirmware, NativeState
+from .protocol import format_value
 
 T = TypeVar("T")
 TICK_S = 0.001
@@ -80,20 +81,12 @@ class VirtualBench:
         self._loop_ident: int | None = None
 
     def configure(self, params: dict[str, float | int | str]) -> None:
-        """Set parameters through the serial protocol, as a host would (before start())."""
-        from .rig import format_value
-
+        """Set parameters through the serial protocol, as a host would (before start()).
+        A refused value raises the device's error (a DeviceError subclass)."""
         if self._running:
             raise RuntimeError("configure() before start(); afterwards use a Rig")
         for name, value in params.items():
-            line = f"set {name} {format_value(value)}"
-            for _ in range(20):
-                reply = self.fw.command(line)
-                if "E_BUSY" not in reply:
-                    break
-                self.fw.step(1)
-            if not reply.startswith("ok"):
-                raise RuntimeError(f"the firmware refused {line!r}: {reply}")
+            self.fw.request(f"set {name} {format_value(value)}")
             self.fw.step(1)  # let the tick adopt it
         self.fw.tx_read(1 << 16)  # those replies were ours, not the host's
         self.ticks = self.fw.get_state().tick  # keep the true angle on the device's clock

@@ -148,7 +148,7 @@ def test_native_state_carries_the_amplifier_enable_line() -> None:
     try:
         fw.step(50)
         assert fw.get_state().amp_enabled == 0
-        assert fw.command("dc 1").startswith("ok dc")
+        assert fw.request("dc 1").command == "dc"
         fw.step(3)
         assert fw.get_state().amp_enabled == 1
         fw.inject_fault("unplug", True)

@@ -10,12 +10,13 @@ t = 0. Its DAC codes go through the actuator chain.
 
 from __future__ import annotations
 
-import binascii
 from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from meeso.native import NO_REPLY_ADVICE, TICK_S, NativeFirmware
+from meeso.protocol import Client, PipeLink, Reply
 
 from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
@@ -116,59 +117,46 @@ def run_ideal(
 
 
 # ------------------------------------------------------------------ firmware --
-def _request(line: str, rid: int) -> bytes:
-    body = f"@{rid} {line}".encode("ascii")
-    return body + b"*%04X\n" % binascii.crc_hqx(body, 0xFFFF)
-
-
 class ProtocolSession:
-    """Host side of the serial protocol over the native pipe, ticking the firmware while it
-    waits (the field keeps coming from `field_at_tick`)."""
+    """Host side of the serial protocol over the native pipe, through the host's protocol
+    client (meeso.protocol: ids, CRCs checked both ways, error replies raised by code),
+    ticking the firmware while it waits (the field keeps coming from `field_at_tick`).
+    A reply must come within `max_ticks`; E_BUSY is re-sent at once, up to `retries` times."""
 
-    def __init__(self, fw: object, field_at_tick: Callable[[int], Array]) -> None:
+    def __init__(
+        self,
+        fw: NativeFirmware,
+        field_at_tick: Callable[[int], Array],
+        *,
+        max_ticks: int = 200,
+        retries: int = 20,
+    ) -> None:
         self.fw = fw
         self.field_at_tick = field_at_tick
         self.tick = 0
-        self._rid = 0
-        self._buf = b""
-        self.log: list[str] = []
         self.codes: list[int] = []
         self.v_cmd: list[float] = []
+        link = PipeLink(fw.rx_write_fitting, fw.tx_read, self._tick, tick_s=TICK_S)
+        self._client = Client(
+            link,
+            retries=0,
+            timeout_s=max_ticks * TICK_S,
+            busy_retries=retries - 1,
+            on_busy=lambda: None,
+            timeout_advice=NO_REPLY_ADVICE,
+        )
 
     def _tick(self) -> None:
         field = np.asarray(self.field_at_tick(self.tick), dtype=np.float32)[None, :]
-        dac, v = self.fw.run(field)  # type: ignore[attr-defined]
+        dac, v = self.fw.run(field)
+        assert dac is not None and v is not None
         self.codes.append(int(dac[0]))
         self.v_cmd.append(float(v[0]))
         self.tick += 1
 
-    def send(self, line: str, *, max_ticks: int = 200, retries: int = 20) -> str:
-        for _ in range(retries):
-            self._rid += 1
-            tag = f"@{self._rid} "
-            data = _request(line, self._rid)
-            sent = 0
-            for _ in range(max_ticks):
-                if sent < len(data):
-                    sent += self.fw.rx_write_fitting(data[sent:])  # type: ignore[attr-defined]
-                self._tick()
-                self._buf += self.fw.tx_read()  # type: ignore[attr-defined]
-                *lines, self._buf = self._buf.split(b"\n")
-                reply = None
-                for raw in lines:
-                    text = raw.decode("ascii", "replace").strip()
-                    if text.startswith(tag):
-                        reply = text[len(tag) :].split("*")[0]
-                if reply is not None:
-                    self.log.append(f"> {line}  < {reply}")
-                    if reply.startswith("err 4 "):  # E_BUSY: retry, the command is idempotent
-                        break
-                    if reply.startswith("err"):
-                        raise RuntimeError(f"firmware refused {line!r}: {reply}")
-                    return reply
-            else:
-                raise RuntimeError(f"firmware did not answer {line!r} within {max_ticks} ticks")
-        raise RuntimeError(f"firmware stayed busy for {line!r} after {retries} retries")
+    def send(self, line: str) -> Reply:
+        """One command; its `ok` reply (a refusal raises the DeviceError of its code)."""
+        return self._client.request(line)
 
 
 def _held(field: npt.NDArray[np.float32]) -> Callable[[int], Array]:
@@ -178,17 +166,6 @@ def _held(field: npt.NDArray[np.float32]) -> Callable[[int], Array]:
         return np.asarray(field[min(i, len(field) - 1)], dtype=np.float64)
 
     return at
-
-
-def _native_firmware_class() -> type:
-    try:
-        from meeso.native import NativeFirmware
-    except ImportError as exc:  # pragma: no cover - depends on the host package
-        raise RuntimeError(
-            "the firmware controller needs the meeso host package (meeso.native); "
-            "install the repo with `make venv`"
-        ) from exc
-    return NativeFirmware
 
 
 def run_firmware(
@@ -204,7 +181,6 @@ def run_firmware(
 
     t_s must be the tick grid 0, 1 ms, 2 ms, ...; the pre-roll before 0 uses field_fn too.
     """
-    native_cls = _native_firmware_class()
     cal = calibration or default_calibration(
         SensorGeometry(params.sensor, params.actuator.moment_am2)
     )
@@ -218,7 +194,7 @@ def run_firmware(
     codes = np.zeros((n, len(t_s)), dtype=np.uint16)
     vcmd = np.zeros((n, len(t_s)), dtype=np.float32)
     for j, seed in enumerate(seeds):
-        fw = native_cls(seed)
+        fw = NativeFirmware(seed)
         try:
             if sensor_noise_ut is not None:
                 fw.set_noise_ut(sensor_noise_ut)
@@ -238,6 +214,7 @@ def run_firmware(
             codes[j, :k] = sess2.codes
             vcmd[j, :k] = sess2.v_cmd
             dac, v = fw.run(main[k:])
+            assert dac is not None and v is not None
             codes[j, k:] = dac
             vcmd[j, k:] = v
             # Align with t_s: step i's edge (at t_i + dt) writes the code tick i-1 computed,

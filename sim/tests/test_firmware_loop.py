@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from meeso.errors import OutOfRangeError
 from meeso_sim.controllers import LawSpec, run_firmware, run_ideal
 from meeso_sim.magnet import FrequencySchedule
 from meeso_sim.sensor import SensorGeometry
@@ -79,5 +80,5 @@ def test_firmware_sine_follows_the_magnet_angle(native_firmware_available: bool)
 def test_bad_configuration_is_refused_with_the_devices_error(
     native_firmware_available: bool,
 ) -> None:
-    with pytest.raises(RuntimeError, match="E_RANGE"):
+    with pytest.raises(OutOfRangeError, match="E_RANGE"):
         run_firmware(LawSpec("dc", dc_voltage_v=5.0), T[:100], _field, [1])
