@@ -12,6 +12,7 @@ from __future__ import annotations
 import argparse
 import csv
 import sys
+import time
 from pathlib import Path
 from typing import Any
 
@@ -23,17 +24,37 @@ def _say(msg: str) -> None:
 
 
 def _rig_demo(out_dir: Path) -> list[Path]:
-    from .cli.main import main as cli
+    # The library, not the CLI: the demo sits below the CLI in the layers (architecture.md).
+    from . import connect
+    from .csvlog import CsvLog
+    from .plot import plot_log
 
     _say("an Arduino Due is attached: identifying it and recording 5 s of telemetry")
     _say("(the demo leaves the mode as it is; choose a law with `meeso square ...` etc.)")
     csv_path = out_dir / "rig-telemetry.csv"
-    for argv in (["info"], ["stream", "--duration", "5", "--rate", "200", "--out", str(csv_path)]):
-        code = cli(argv)
-        if code != 0:
-            raise SystemExit(code)
-    cli(["plot", str(csv_path)])
-    return [csv_path, csv_path.with_suffix(".png")]
+    with connect("auto") as rig:
+        ident = rig.identify()
+        print(
+            f"port {rig.transport.port}: meeso fw {ident.fw} (build {ident.build}), protocol "
+            f"{ident.proto}, board {ident.board} over {ident.port}, boot id {ident.boot}"
+        )
+        params = rig.params()
+        with rig.stream(200.0, duration_s=5.0) as stream:
+            log = CsvLog(
+                csv_path,
+                identity=ident,
+                params=params,
+                rate_hz=stream.rate_hz,
+                port=rig.transport.port,
+            )
+            t0 = time.monotonic()
+            try:
+                for frame in stream:
+                    log.write(frame, time.monotonic() - t0)
+            finally:
+                log.close(dropped=stream.host_drops)
+    _say(f"wrote {csv_path}: {log.frames} frames, {log.gaps} gaps, {log.dropped} host drops")
+    return [csv_path, plot_log(csv_path)]
 
 
 def _table1_figure(table: Any, paper: dict[str, dict[str, tuple[float, float]]], out: Path) -> Path:

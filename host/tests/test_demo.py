@@ -30,3 +30,27 @@ def test_demo_without_a_board_writes_table1_and_the_delay_trace(
         rows = list(csv.DictReader(f))
     assert len(rows) > 1000
     assert max(float(r["v_act_v"]) for r in rows) > 2.5  # the DELAY law switched the IPMC on
+
+
+def test_demo_with_a_board_identifies_it_and_records_its_telemetry(
+    monkeypatch: pytest.MonkeyPatch, tmp_path: Path, native_lib: str
+) -> None:
+    """The rig branch, against the virtual bench standing in for the attached Due."""
+    import os
+
+    from meeso.vbench import VirtualBench
+
+    link = tmp_path / "meeso-bench"
+    monkeypatch.setattr(ports_mod._serial_ports, "comports", lambda: [])
+    monkeypatch.setattr(ports_mod, "bench_link_path", lambda: link)
+    monkeypatch.setattr(demo, "list_ports", lambda: ["a Due"])
+    bench = VirtualBench(seed=3, link_path=link).start()
+    link.with_suffix(".pid").write_text(f"{os.getpid()}\n")
+    try:
+        assert demo.main(["--out", str(tmp_path / "out")]) == 0
+    finally:
+        bench.stop()
+    with (tmp_path / "out" / "rig-telemetry.csv").open() as f:
+        rows = list(csv.DictReader(line for line in f if not line.startswith("#")))
+    assert len(rows) > 500  # 5 s at 200 Hz, less what the start costs
+    assert (tmp_path / "out" / "rig-telemetry.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

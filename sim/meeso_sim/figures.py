@@ -4,18 +4,29 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 
-if TYPE_CHECKING:
-    from .experiments import ScenarioSpec
+
+class Curve(Protocol):
+    """What a figure needs of one scenario (experiments.ScenarioSpec has it). Figures
+    draw results and import nothing of the experiments that make them."""
+
+    @property
+    def scheme(self) -> str: ...
+
+    @property
+    def value_v(self) -> float: ...
+
+    @property
+    def label(self) -> str: ...
 
 
-def plot_sweep(results: dict[str, Any], specs: Sequence[ScenarioSpec], path: Path) -> Path:
+def plot_sweep(results: dict[str, Any], specs: Sequence[Curve], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
     cmap = plt.get_cmap("coolwarm")
     values = [s.value_v for s in specs if s.scheme == "dc"]
