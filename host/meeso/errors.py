@@ -8,6 +8,8 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 
+from . import contract
+
 
 class MeesoError(Exception):
     """Base class of every meeso error."""
@@ -128,8 +130,7 @@ class DeviceError(MeesoError):
     after any error reply.
     """
 
-    CODE = 0  # the subclasses' wire code
-    HINT = ""
+    CODE = 0  # the subclasses' wire code (the contract's)
 
     def __init__(self, code: int, name: str, detail: str, request: str = "") -> None:
         self.code = code
@@ -138,66 +139,59 @@ class DeviceError(MeesoError):
         self.request = request
         where = f" (request {request!r})" if request else ""
         msg = f"device refused{where}: {name} ({code}) {detail}".rstrip()
-        if self.HINT:
-            msg += f"; {self.HINT}"
+        hint = contract.ERROR_HINTS.get(contract.ERROR_NAMES.get(code, ""), "")
+        if hint:
+            msg += f"; {hint}"
         super().__init__(msg)
 
 
 class UnknownNameError(DeviceError):
     """E_UNKNOWN: unknown command or parameter name."""
 
-    CODE = 1
-    HINT = "see `meeso params` for the parameter names or `meeso --help` for commands"
+    CODE = contract.E_UNKNOWN
 
 
 class ArgumentError(DeviceError):
     """E_ARG: malformed or missing argument."""
 
-    CODE = 2
-    HINT = "check the argument format (numbers like 2.5, enum names, 0/1 for booleans)"
+    CODE = contract.E_ARG
 
 
 class OutOfRangeError(DeviceError):
     """E_RANGE: a value out of its range (the detail gives the allowed one)."""
 
-    CODE = 3
-    HINT = "use a value inside the allowed range"
+    CODE = contract.E_RANGE
 
 
 class BusyError(DeviceError):
     """E_BUSY: the previous change had not reached the control tick yet (the client
     retries it; this is raised only when the device stayed busy)."""
 
-    CODE = 4
-    HINT = "the device was still applying the previous change; retry"
+    CODE = contract.E_BUSY
 
 
 class FaultActiveError(DeviceError):
     """E_FAULT: refused while a fault is active (reserved in protocol 1)."""
 
-    CODE = 5
-    HINT = "a fault is active; `meeso status` shows it; fix the cause, then `meeso clear`"
+    CODE = contract.E_FAULT
 
 
 class RequestCrcError(DeviceError):
     """E_CRC: the device found the request's CRC wrong (corrupted on the way there)."""
 
-    CODE = 6
-    HINT = "the line was corrupted on the way; retry"
+    CODE = contract.E_CRC
 
 
 class LineTooLongError(DeviceError):
     """E_TOOLONG: the request line exceeded the device's limit."""
 
-    CODE = 7
-    HINT = "the line exceeded 120 bytes"
+    CODE = contract.E_TOOLONG
 
 
 class ReadOnlyError(DeviceError):
     """E_READONLY: the parameter cannot be set with `set`."""
 
-    CODE = 8
-    HINT = "this parameter cannot be set"
+    CODE = contract.E_READONLY
 
 
 DEVICE_ERRORS: dict[int, type[DeviceError]] = {
