@@ -105,6 +105,7 @@ target-bench:
 lint: venv
 	$(VENV)/bin/ruff check host sim hil_tests firmware/contract
 	$(VENV)/bin/ruff format --check host sim hil_tests firmware/contract
+	$(VENV)/bin/lint-imports --no-cache
 
 test-python: venv native
 	$(PY) -m pytest -q host/tests sim/tests
@@ -114,7 +115,7 @@ test-hil: venv native
 
 # ---------------------------------------------------------- benchmarks ------
 bench: setup
-	$(PY) -m meeso.bench_protocol
+	$(PY) -m meeso.vbench.bench_protocol
 	$(PY) -m meeso_sim.bench
 	$(MAKE) target-bench
 

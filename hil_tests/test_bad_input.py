@@ -14,7 +14,7 @@ import random
 
 import pytest
 from meeso import ErrorReply, Reply, Rig
-from meeso.protocol import with_crc
+from meeso.device.protocol import with_crc
 
 from .support.dut import Dut
 

@@ -1,4 +1,4 @@
-"""Calibration round trips through the host's own calibration code (meeso.calibrate).
+"""Calibration round trips through the host's own calibration code (meeso.tools.calibrate).
 
 `calibrate sensor`: the ellipse fit of the streamed raw field, written as cal.*,
 must recover the bench geometry's calibration (offset within 1 % of the field
@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 import pytest
-from meeso.calibrate import calibrate_output, calibrate_sensor
+from meeso.tools.calibrate import calibrate_output, calibrate_sensor
 
 from .support.amplifier import Amplifier
 from .support.dut import Dut, wrap_pi

@@ -26,8 +26,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from meeso import DeviceError, UsageError
+from meeso.device.protocol import TelemetryFrame, parse_line, with_crc
 from meeso.native import FAULTS, NativeFirmware
-from meeso.protocol import TelemetryFrame, parse_line, with_crc
 from meeso_sim.bench_model import BenchModel
 
 from .support.amplifier import Amplifier

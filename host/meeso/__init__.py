@@ -7,8 +7,11 @@ with meeso.connect("auto") as rig:
 
 from __future__ import annotations
 
-from typing import TextIO
-
+from .device.connect import connect
+from .device.ports import DuePort, list_ports, resolve_port
+from .device.protocol import PROTO_VERSION, ErrorReply, Event, Reply, TelemetryFrame
+from .device.rig import Identity, ParamInfo, ResetCallback, Rig, Status, TelemetryStream
+from .device.transport import Transport
 from .errors import (
     ArgumentError,
     BusyError,
@@ -32,10 +35,6 @@ from .errors import (
     UnknownNameError,
     UsageError,
 )
-from .ports import DuePort, list_ports, resolve_port
-from .protocol import PROTO_VERSION, ErrorReply, Event, Reply, TelemetryFrame
-from .rig import Identity, ParamInfo, ResetCallback, Rig, Status, TelemetryStream
-from .transport import Transport
 
 __version__ = "0.1.0"
 
@@ -76,31 +75,5 @@ __all__ = [
     "UsageError",
     "connect",
     "list_ports",
+    "resolve_port",
 ]
-
-
-def connect(
-    port: str = "auto",
-    *,
-    timeout_s: float = 1.0,
-    retries: int = 2,
-    reapply: bool = False,
-    on_reset: ResetCallback | None = None,
-    exclusive: bool = True,
-    trace: TextIO | None = None,
-) -> Rig:
-    """Open the board, identify it (checks proto=1) and return a Rig (a context manager).
-
-    port: "auto" (the one Arduino Due's native port), a device path, a pty, or
-    any pyserial URL (socket://host:port, loop://). trace: a text file that
-    receives every line sent (>) and received (<) with a timestamp.
-    """
-    device = resolve_port(port)
-    transport = Transport(device, exclusive=exclusive, trace=trace)
-    rig = Rig(transport, timeout_s=timeout_s, retries=retries, reapply=reapply, on_reset=on_reset)
-    try:
-        rig.identify()
-    except BaseException:
-        rig.close()
-        raise
-    return rig

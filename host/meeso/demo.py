@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .ports import list_ports
+from .device.ports import list_ports
 
 
 def _say(msg: str) -> None:
@@ -25,9 +25,9 @@ def _say(msg: str) -> None:
 
 def _rig_demo(out_dir: Path) -> list[Path]:
     # The library, not the CLI: the demo sits below the CLI in the layers (architecture.md).
-    from . import connect
-    from .csvlog import CsvLog
-    from .plot import plot_log
+    from .device.connect import connect
+    from .tools.csvlog import CsvLog
+    from .tools.plot import plot_log
 
     _say("an Arduino Due is attached: identifying it and recording 5 s of telemetry")
     _say("(the demo leaves the mode as it is; choose a law with `meeso square ...` etc.)")

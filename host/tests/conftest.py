@@ -24,7 +24,7 @@ def _no_published_bench(
     monkeypatch: pytest.MonkeyPatch, tmp_path_factory: pytest.TempPathFactory
 ) -> None:
     """A developer's running `meeso bench` must not answer `--port auto` in tests."""
-    from meeso import ports
+    from meeso.device import ports
 
     link = tmp_path_factory.mktemp("bench-link") / "meeso-bench"
     monkeypatch.setattr(ports, "bench_link_path", lambda: link)

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pytest
-from meeso import ports as ports_mod
+from meeso.device import ports as ports_mod
 from meeso.vbench import VirtualBench
 
 if TYPE_CHECKING:

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import meeso
-from meeso.csvlog import COLUMNS, read_log
+from meeso.tools.csvlog import COLUMNS, read_log
 from meeso.vbench import VirtualBench, spawn_bench_process
 
 if TYPE_CHECKING:

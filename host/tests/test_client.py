@@ -1,4 +1,4 @@
-"""The one protocol client (meeso.protocol.Client, PipeLink, LineSplitter) against fake
+"""The one protocol client (meeso.device.protocol.Client, PipeLink, LineSplitter) against fake
 devices: framing of requests, the CRC check of replies, error replies -> exception class
 by code, E_BUSY and lost-reply retries; and the serial Transport's routing of a corrupt
 reply to the request that waits for it."""
@@ -13,6 +13,9 @@ import tty
 from collections.abc import Callable, Iterator
 
 import pytest
+from meeso.device.protocol import Client, LineSplitter, PipeLink, reply_id_of
+from meeso.device.rig import Rig
+from meeso.device.transport import Transport
 from meeso.errors import (
     ArgumentError,
     BusyError,
@@ -27,9 +30,6 @@ from meeso.errors import (
     RequestCrcError,
     UnknownNameError,
 )
-from meeso.protocol import Client, LineSplitter, PipeLink, reply_id_of
-from meeso.rig import Rig
-from meeso.transport import Transport
 
 
 def framed(content: str) -> bytes:

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from meeso import contract
-from meeso.protocol import Reply, parse_line, with_crc
+from meeso.device.protocol import Reply, parse_line, with_crc
 
 if TYPE_CHECKING:
     from conftest import Cli

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 from meeso import demo
-from meeso import ports as ports_mod
+from meeso.device import ports as ports_mod
 
 
 def test_demo_without_a_board_writes_table1_and_the_delay_trace(

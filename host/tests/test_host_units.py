@@ -7,11 +7,11 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from meeso.csvlog import CsvLog, OutputCalibration, read_log
-from meeso.ellipse import CalibrationError, check_fit, fit_ellipse, oriented, zero_for
-from meeso.flash import FlashError, bossac_command, flash
-from meeso.protocol import TelemetryFrame
-from meeso.rig import Identity, ParamInfo, format_value, parse_value
+from meeso.device.protocol import TelemetryFrame
+from meeso.device.rig import Identity, ParamInfo, format_value, parse_value
+from meeso.tools.csvlog import CsvLog, OutputCalibration, read_log
+from meeso.tools.ellipse import CalibrationError, check_fit, fit_ellipse, oriented, zero_for
+from meeso.tools.flash import FlashError, bossac_command, flash
 
 Arr = np.ndarray
 

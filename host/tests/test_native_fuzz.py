@@ -7,8 +7,8 @@ import random
 
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from meeso.device.protocol import with_crc
 from meeso.native import NativeFirmware
-from meeso.protocol import with_crc
 
 VALID = [
     "id",

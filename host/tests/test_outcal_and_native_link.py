@@ -13,9 +13,9 @@ from typing import Any, cast
 
 import meeso
 import pytest
+from meeso.device.rig import OUTPUT_CAL_NAMES, Rig
 from meeso.errors import DeviceError, UsageError
 from meeso.native import ABI_VERSION, NativeFirmware, NativeLibraryError, check_abi_version
-from meeso.rig import OUTPUT_CAL_NAMES, Rig
 from meeso.vbench import VirtualBench
 
 CAL = dict(zip(OUTPUT_CAL_NAMES, (100, -2.9, 4000, 2.95), strict=True))

@@ -7,8 +7,7 @@ import contextlib
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from meeso.errors import MalformedLine, UsageError
-from meeso.protocol import (
+from meeso.device.protocol import (
     ErrorReply,
     Event,
     Reply,
@@ -21,6 +20,7 @@ from meeso.protocol import (
     strip_crc,
     with_crc,
 )
+from meeso.errors import MalformedLine, UsageError
 
 
 def test_crc_check_value() -> None:

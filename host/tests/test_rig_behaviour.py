@@ -15,8 +15,8 @@ from typing import TYPE_CHECKING, Any
 
 import meeso
 import pytest
-from meeso import ports as ports_mod
-from meeso.protocol import with_crc
+from meeso.device import ports as ports_mod
+from meeso.device.protocol import with_crc
 from meeso.vbench import VirtualBench
 
 if TYPE_CHECKING:
@@ -286,7 +286,7 @@ def test_vanished_port_gives_a_clear_error(native_lib: str) -> None:
 
 
 def test_never_1200_baud() -> None:
-    from meeso.transport import open_serial
+    from meeso.device.transport import open_serial
 
     with pytest.raises(meeso.UsageError, match="erases"):
         open_serial("loop://", baudrate=1200)
@@ -294,7 +294,7 @@ def test_never_1200_baud() -> None:
 
 @pytest.mark.parametrize("source", ["dipole", "sim"])
 def test_calibrated_bench_reads_the_true_magnet_angle(source: str, native_lib: str) -> None:
-    from meeso.field_sources import load_source
+    from meeso.vbench.field_sources import load_source
 
     bench = VirtualBench(load_source(source), seed=6)
     assert bench.calibrate_from_source()

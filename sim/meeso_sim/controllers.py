@@ -16,8 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 from meeso import contract
+from meeso.device.protocol import Client, PipeLink, Reply
 from meeso.native import NO_REPLY_ADVICE, TICK_S, NativeFirmware
-from meeso.protocol import Client, PipeLink, Reply
 
 from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
@@ -120,7 +120,7 @@ def run_ideal(
 # ------------------------------------------------------------------ firmware --
 class ProtocolSession:
     """Host side of the serial protocol over the native pipe, through the host's protocol
-    client (meeso.protocol: ids, CRCs checked both ways, error replies raised by code),
+    client (meeso.device.protocol: ids, CRCs checked both ways, error replies raised by code),
     ticking the firmware while it waits (the field keeps coming from `field_at_tick`).
     A reply must come within `max_ticks`; E_BUSY is re-sent at once, up to `retries` times."""
 

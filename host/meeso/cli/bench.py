@@ -33,7 +33,7 @@ def _sim(module: str) -> ModuleType:
 def cmd_bench(args: argparse.Namespace) -> int:
     if getattr(args, "bench_cmd", None) == "run":
         return cmd_bench_run(args)
-    from ..ports import bench_link_path
+    from ..device.ports import bench_link_path
     from ..vbench import run_bench_process
 
     published = args.link is None  # the default link is the one `--port auto` looks for
@@ -113,8 +113,8 @@ def cmd_sim_table1(args: argparse.Namespace) -> int:
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
-    from ..flash import DEFAULT_FQBN, flash
-    from ..ports import resolve_port
+    from ..device.ports import resolve_port
+    from ..tools.flash import DEFAULT_FQBN, flash
 
     port = resolve_port(args.port, allow_bench=False)  # never "flash" the virtual bench
     cmd = flash(

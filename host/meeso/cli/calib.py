@@ -27,7 +27,7 @@ def _measured(text: str) -> tuple[float, float]:
 
 
 def cmd_cal_sensor(args: argparse.Namespace) -> int:
-    from ..calibrate import calibrate_sensor  # numpy only when calibrating: a fast CLI
+    from ..tools.calibrate import calibrate_sensor  # numpy only when calibrating: a fast CLI
 
     progress = Progress(args)
     with connect(args) as rig:
@@ -56,7 +56,7 @@ def cmd_cal_sensor(args: argparse.Namespace) -> int:
 
 
 def cmd_cal_zero(args: argparse.Namespace) -> int:
-    from ..calibrate import calibrate_zero
+    from ..tools.calibrate import calibrate_zero
 
     with connect(args) as rig:
         r = calibrate_zero(rig, magnet_angle_deg=args.angle, write=not args.dry_run)
@@ -71,7 +71,7 @@ def cmd_cal_zero(args: argparse.Namespace) -> int:
 
 
 def cmd_cal_output(args: argparse.Namespace) -> int:
-    from ..calibrate import calibrate_output
+    from ..tools.calibrate import calibrate_output
 
     if args.measured is None and args.json:
         raise UsageError("--json needs --measured V1,V2 (no interactive prompts)")

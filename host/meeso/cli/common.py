@@ -7,7 +7,7 @@ import json
 import sys
 from typing import Any
 
-from ..rig import ResetCallback, Rig
+from ..device.rig import ResetCallback, Rig
 
 EXIT_OK = 0
 EXIT_DEVICE = 1
@@ -38,7 +38,7 @@ def common_options() -> argparse.ArgumentParser:
 def connect(
     args: argparse.Namespace, *, reapply: bool = False, on_reset: ResetCallback | None = None
 ) -> Rig:
-    from .. import connect as _connect
+    from ..device.connect import connect as _connect
 
     trace = None
     if getattr(args, "trace", None):
@@ -46,7 +46,7 @@ def connect(
         trace = open(args.trace, "a", encoding="ascii")  # noqa: SIM115
     port = args.port
     if port == "auto":
-        from ..ports import bench_link_path, resolve_port
+        from ..device.ports import bench_link_path, resolve_port
 
         port = resolve_port("auto")
         if port == str(bench_link_path()):

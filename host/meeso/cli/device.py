@@ -10,10 +10,10 @@ from pathlib import Path
 from typing import Any
 
 from .. import contract
+from ..device.ports import list_ports
+from ..device.protocol import Reply, fault_names
+from ..device.rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value
 from ..errors import UsageError
-from ..ports import list_ports
-from ..protocol import Reply, fault_names
-from ..rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value
 from .common import EXIT_OK, connect, emit
 
 

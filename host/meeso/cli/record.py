@@ -9,8 +9,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..csvlog import CsvLog
 from ..errors import UsageError
+from ..tools.csvlog import CsvLog
 from .common import EXIT_OK, Progress, connect, emit
 
 
@@ -100,7 +100,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
         "interrupted": interrupted,
     }
     if args.plot:
-        from ..plot import plot_log
+        from ..tools.plot import plot_log
 
         data["png"] = str(plot_log(out, Path(args.plot_out) if args.plot_out else None))
     text = (
@@ -114,7 +114,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from ..plot import plot_log
+    from ..tools.plot import plot_log
 
     png = plot_log(Path(args.file), Path(args.out) if args.out else None)
     emit(args, {"png": str(png)}, f"wrote {png}")

@@ -25,8 +25,8 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, fields
 
-from . import contract
-from .errors import (
+from .. import contract
+from ..errors import (
     SERIAL_TIMEOUT_ADVICE,
     DeviceError,
     LineCrcError,

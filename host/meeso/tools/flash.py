@@ -14,9 +14,9 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from .errors import MeesoError, UsageError
+from ..errors import MeesoError, UsageError
 
-REPO = Path(__file__).resolve().parents[2]
+REPO = Path(__file__).resolve().parents[3]
 SKETCH = REPO / "firmware"
 DEFAULT_FQBN = "arduino:sam:arduino_due_x"  # native USB port
 

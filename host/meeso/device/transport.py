@@ -1,6 +1,6 @@
 """Serial transport: one background reader that splits lines and routes them.
 
-Lines are split and parsed by meeso.protocol (CRC checked). Replies go to
+Lines are split and parsed by meeso.device.protocol (CRC checked). Replies go to
 whoever waits for their `@id` (a reply to a waiting id that fails its check
 too, as the error, so the client retries at once); telemetry goes to a bounded
 queue (overflow is counted, never blocks the reader); events go to callbacks.
@@ -22,7 +22,7 @@ from typing import TextIO
 
 import serial
 
-from .errors import ConnectionLost, MalformedLine, PortBusyError, PortOpenError, UsageError
+from ..errors import ConnectionLost, MalformedLine, PortBusyError, PortOpenError, UsageError
 from .protocol import (
     ErrorReply,
     Event,

@@ -16,7 +16,7 @@ from typing import Any
 
 from serial.tools import list_ports as _serial_ports
 
-from .errors import NoBoardError, SeveralBoardsError
+from ..errors import NoBoardError, SeveralBoardsError
 
 VENDORS = (0x2341, 0x2A03)  # Arduino LLC and Arduino SRL
 PID_NATIVE = 0x003E

@@ -1,4 +1,4 @@
-"""`python -m meeso.bench_protocol` (make bench): protocol round trip and host CPU.
+"""`python -m meeso.vbench.bench_protocol` (make bench): protocol round trip and host CPU.
 
 Starts the virtual bench in its own process (so only the receiver is
 measured), then over its pty: the round trip of ~500 `ping`s (median, p95),
@@ -14,8 +14,8 @@ import signal
 import statistics
 import time
 
-from . import connect
-from .vbench import spawn_bench_process
+from ..device.connect import connect
+from . import spawn_bench_process
 
 
 def _percentile(values: list[float], q: float) -> float:
@@ -35,7 +35,7 @@ def _proc_cpu_s(pid: int) -> float | None:
 
 
 def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="python -m meeso.bench_protocol", description=__doc__)
+    ap = argparse.ArgumentParser(prog="python -m meeso.vbench.bench_protocol", description=__doc__)
     ap.add_argument("--pings", type=int, default=500)
     ap.add_argument("--seconds", type=float, default=5.0)
     ap.add_argument("--rate", type=float, default=1000.0)

@@ -8,10 +8,10 @@ from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from typing import Any
 
-from . import contract
+from .. import contract
+from ..device.rig import Rig, Value
+from ..errors import DeviceError, UsageError
 from .ellipse import CalibrationError, RevolutionCounter, check_fit, fit_ellipse, oriented, zero_for
-from .errors import DeviceError, UsageError
-from .rig import Rig, Value
 
 Progress = Callable[[str], None]
 

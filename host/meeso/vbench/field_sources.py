@@ -12,7 +12,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
 
-from .errors import UsageError
+from ..errors import UsageError
 
 FieldTuple = tuple[float, float, float]
 

@@ -17,13 +17,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
-from . import contract
-from .errors import MeesoError
-from .protocol import Client, PipeLink, Reply
+from .. import contract
+from ..device.protocol import Client, PipeLink, Reply
+from ..errors import MeesoError
 
 ABI_VERSION = contract.NATIVE_ABI_VERSION  # MEESO_NATIVE_ABI_VERSION of meeso_native.h
 LIB_ENV = "MEESO_NATIVE_LIB"
-_REPO = Path(__file__).resolve().parents[2]
+_REPO = Path(__file__).resolve().parents[3]
 DEFAULT_LIB = _REPO / "build" / "native" / "libmeeso_native.so"
 
 FAULTS = contract.NATIVE_FAULTS  # meeso_native_inject_fault codes by name

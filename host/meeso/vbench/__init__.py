@@ -34,9 +34,9 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from ..device.protocol import format_value
+from ..native import NativeFirmware, NativeState
 from .field_sources import FieldSource, FieldTuple, as_source, calibration_params, load_source
-from .native import NativeFirmware, NativeState
-from .protocol import format_value
 
 T = TypeVar("T")
 TICK_S = 0.001

@@ -12,8 +12,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
-from .protocol import TELEMETRY_FIELDS, TelemetryFrame
-from .rig import Identity, ParamInfo
+from ..device.protocol import TELEMETRY_FIELDS, TelemetryFrame
+from ..device.rig import Identity, ParamInfo
 
 # The device's telemetry fields, host time in front, and the DAC code turned
 # into volts (v_out_v) right after it.

@@ -1,6 +1,6 @@
 """`Rig`: the typed API over one connected meeso board.
 
-Requests go through the protocol Client (meeso.protocol): every one carries an
+Requests go through the protocol Client (meeso.device.protocol): every one carries an
 `@id` and a CRC; E_BUSY and timeouts are retried with a fresh id (all commands
 are idempotent), other error replies raise the DeviceError subclass of their
 code. The rig remembers the device's boot id: a `! boot` banner or an `id`
@@ -20,8 +20,8 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
-from . import contract
-from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
+from .. import contract
+from ..errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
     PROTO_VERSION,
     Client,

@@ -4,8 +4,8 @@ from __future__ import annotations
 
 from pathlib import Path
 
+from ..errors import UsageError
 from .csvlog import read_log
-from .errors import UsageError
 
 
 def plot_log(csv_path: Path, png_path: Path | None = None) -> Path:

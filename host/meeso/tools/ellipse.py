@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from .errors import MeesoError
+from ..errors import MeesoError
 
 MAX_RESIDUAL = 0.05  # RMS radial error of the whitened field: 5 % of the unit circle
 MIN_POINTS = 50
