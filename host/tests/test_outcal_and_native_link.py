@@ -13,9 +13,9 @@ from typing import Any, cast
 
 import meeso
 import pytest
+from meeso.device.rig import OUTPUT_CAL_NAMES, Rig
 from meeso.errors import DeviceError, UsageError
 from meeso.native import ABI_VERSION, NativeFirmware, NativeLibraryError, check_abi_version
-from meeso.rig import OUTPUT_CAL_NAMES, Rig
 from meeso.vbench import VirtualBench
 
 CAL = dict(zip(OUTPUT_CAL_NAMES, (100, -2.9, 4000, 2.95), strict=True))
@@ -148,7 +148,7 @@ def test_native_state_carries_the_amplifier_enable_line() -> None:
     try:
         fw.step(50)
         assert fw.get_state().amp_enabled == 0
-        assert fw.command("dc 1").startswith("ok dc")
+        assert fw.request("dc 1").command == "dc"
         fw.step(3)
         assert fw.get_state().amp_enabled == 1
         fw.inject_fault("unplug", True)

@@ -9,8 +9,7 @@ import re
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from meeso.errors import MalformedLine, UsageError
-from meeso.protocol import (
+from meeso.device.protocol import (
     ErrorReply,
     Event,
     Reply,
@@ -23,6 +22,7 @@ from meeso.protocol import (
     strip_crc,
     with_crc,
 )
+from meeso.errors import MalformedLine, UsageError
 
 
 def test_crc_check_value() -> None:
