@@ -38,6 +38,8 @@ DRV = "src/core/mlx90393_driver.cpp"
 CAL = "src/core/field_calibration.cpp"
 LR = "src/core/line_reader.cpp"
 TEL = "src/core/telemetry.cpp"
+# The generated contract header: a wrong row there is a wrong contract.toml row.
+GEN = "src/core/contract_gen.h"
 FW = "src/core/firmware.cpp"
 
 TRACKER_TESTS = "PhaseTracker.*:PaperRates/*:Steps/*"
@@ -320,9 +322,9 @@ MUTATIONS: list[Mutation] = [
     ),
     Mutation(
         "par-dc-range",
-        PAR,
-        'MEESO_F("dc.voltage_v", "V", -3.0f, 3.0f, law.dc_voltage_v),',
-        'MEESO_F("dc.voltage_v", "V", -3.5f, 3.5f, law.dc_voltage_v),',
+        GEN,
+        'X("dc.voltage_v", kFloat, "V", -3.0f, 3.0f,',
+        'X("dc.voltage_v", kFloat, "V", -3.5f, 3.5f,',
         "Params.*:Protocol.*",
         "dc.voltage_v accepts more than 3 V",
     ),
@@ -344,9 +346,9 @@ MUTATIONS: list[Mutation] = [
     ),
     Mutation(
         "par-square-default-phase",
-        PAR,
-        "c.law.square_phase_deg = 270.0f;",
-        "c.law.square_phase_deg = 90.0f;",
+        GEN,
+        "law.square_phase_deg, false, 270.0f, 270.0f,",
+        "law.square_phase_deg, false, 90.0f, 90.0f,",
         "Params.*",
         "the default square phase is not the paper's 3 pi / 2",
     ),

@@ -120,21 +120,23 @@ PROTOCOL_CORE = [
     "x__to_hex",
     "x__to_int",
     "x_parse_line",
+    "x_format_value",
+    "x_parse_value",
 ]
-RIG_CORE = ["xǁRigǁrequest", "xǁRigǁ_saw_boot", "x_format_value", "x_parse_value"]
+RIG_CORE = ["xǁRigǁrequest", "xǁRigǁ_saw_boot"]
 
 PACKAGES = [
     # the codec: framing, CRC, the dispatcher and the number parsers (the hypothesis properties
     # are left out: seconds per mutant, where the unit tests name each case in milliseconds)
     Package(
         "protocol",
-        "meeso/protocol.py",
-        ["host/tests/test_protocol.py"],
+        "meeso/device/protocol.py",
+        ["host/tests/test_protocol.py", "host/tests/test_client.py"],
         PROTOCOL_CORE,
         skip_tests=PROPERTY_TESTS,
     ),
     # the client's request/reply core (ids, E_BUSY retries, errors), boot detection, values
-    Package("rig", "meeso/rig.py", ["host/tests/test_rig_behaviour.py"], RIG_CORE),
+    Package("rig", "meeso/device/rig.py", ["host/tests/test_rig_behaviour.py"], RIG_CORE),
     # the simulator's voltage laws (the ideal controller; the firmware controller is the
     # firmware's own, scored by mutate_core.py)
     Package(
