@@ -1,16 +1,21 @@
-"""Reduced planar, quasi-static gait model: two rocking magnet feet joined by an arc body.
+"""Reduced planar, quasi-static gait model: two magnet feet that pitch independently, joined
+by an elastic strip.
 
-Coordinates (facts sheet §8, docs/simulation.md): x along the trough, z up, floor at z = 0.
-Per trial the state is the arch half-angle alpha (foot pitches +alpha rear, -alpha front;
-alpha > 0 is an ∩ arch, concave toward the ground) and the two feet's floor anchors a1, a2
-(where each foot would be if it rocked back to flat without sliding).
+Coordinates (docs/simulation.md §1): x along the trough, z up, floor at z = 0. Per trial the
+state is the two foot pitches th1 (rear) and th2 (front) (a foot's axis direction
+(cos th, sin th) in the side view; th1 > 0 > th2 is an ∩ arch, concave toward the ground)
+and the two feet's floor anchors a1, a2 (where each foot would be if it rolled back to flat
+without sliding).
 
-Each step (dt_gait_s): alpha is the local minimum of the potential energy (elastic body with
-the IPMC rest curvature, gravity, the actuator-foot and foot-foot dipole energies, the floor
-under a sagging body), found on a local grid and refined by one Newton (parabola) step. The
-change of anchor separation S(alpha) must then be taken by sliding: Coulomb stick-slip picks
-which foot anchors from the normal forces that the actuator's forces and torques leave on
-each foot (lift-off when a normal force would be negative). All trials run at once (axis 0).
+Each step (dt_gait_s): (th1, th2) is the local minimum of the potential energy (the strip's
+bending with the IPMC's end moments, gravity, each foot's own actuator dipole energy, the
+foot-foot dipole energy, the floor under a sagging strip), tracked by a predictor and damped
+Newton steps on a 3 x 3 finite-difference stencil. The two feet feel unequal actuator torques
+(they sit at different places, pitch differently and have opposite polarity), so the shape
+has an arch mode and an S mode. The change of anchor separation S(th1, th2) must then be
+taken by sliding: Coulomb stick-slip per foot picks which foot anchors from the normal forces
+that the actuator's forces and torques leave on each foot (lift-off when a normal force would
+be negative). All trials run at once (axis 0).
 """
 
 from __future__ import annotations
@@ -27,16 +32,26 @@ from .params import DEFAULT, MU0, SimParams
 Array = npt.NDArray[np.float64]
 
 _K = MU0 / (4 * np.pi)
-_GRID = np.linspace(-0.05, 0.05, 11)  # local search window around the last alpha (rad)
-_GRID_START = np.linspace(-1.2, 1.2, 241)
-_NEWTON_STEPS = 1
+_FD_RAD = 2e-4  # finite-difference step of the Newton stencil
+_MAX_STEP_RAD = 0.05  # trust radius of one Newton step
+_START_ITERS = 40  # Newton steps from flat when the robot is put down
+_PITCH_LIMIT_RAD = 1.3  # a foot pitched further would lie on its face (guard only)
+_WALL_M2_PER_RAD2 = 1e-4  # the guard's stiffness in floor-penetration units (1 cm per rad)
+# stencil offsets (th1, th2) in units of _FD_RAD: centre, ±1, ±2, corners
+_STENCIL = np.array(
+    [[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=float
+)
 
 
 @dataclass(frozen=True)
 class GaitResult:
     t_s: Array  # (steps,)
     x_mm: Array  # (n, steps) robot position (mean of the foot centres)
-    alpha_rad: Array  # (n, steps)
+    alpha_rad: Array  # (n, steps) arch half-angle (th_rear - th_front) / 2
+    pitch_rear_rad: Array  # (n, steps) foot pitches
+    pitch_front_rad: Array
+    x_rear_mm: Array  # (n, steps) foot centres
+    x_front_mm: Array
     n_rear_n: Array  # (n, steps) normal forces
     n_front_n: Array
     reached_s: Array  # (n,) time the run was cut at (all beyond stop_x_mm)
@@ -54,13 +69,6 @@ def _mag_energy(px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Arr
     mma = mx * m_a[..., 0] + mz * m_a[..., 2]
     return -_K * (3.0 * mar * mr - r2 * mma) / (r2 * r2 * np.sqrt(r2))
 
-
-def _sinc(a: Array) -> Array:
-    """sin(a)/a (cheaper than np.sinc's normalised form; the series below 1e-4)."""
-    a = np.asarray(a, dtype=float)
-    small = np.abs(a) < 1e-4
-    safe = np.where(small, 1.0, a)
-    return np.where(small, 1.0 - a * a / 6.0, np.sin(safe) / safe)
 
 
 def _mag_loads(
@@ -86,13 +94,32 @@ def _mag_loads(
     return fx, fz, mz * bx - mx * bz
 
 
+@dataclass(frozen=True)
+class Shape:
+    """The robot's side-view shape for foot pitches (th1, th2), both feet on the floor."""
+
+    z1: Array  # foot centre heights
+    z2: Array
+    dx: Array  # front minus rear foot centre, along x
+    b1: Array  # strip end slopes relative to its chord (rear, front)
+    b2: Array
+    chord: Array  # strip chord length
+    end1_z: Array  # heights of the strip's two ends (the clamp ends, at the foot axes' level)
+    end2_z: Array
+
+
 class Geometry:
-    """Kinematics of the feet and the arc body (all lengths in m).
+    """Kinematics of the feet and the strip (all lengths in m).
 
     A foot in side view is its 2R x t section with the bottom rounded (the silicone wrap) to
     a radius rho <= t/2: it rolls on that arc without slipping while it pitches, so a pitch
     th lifts its centre to rho + (R - rho) cos th and moves it by -rho th - (R - rho) sin th
-    from where its contact point was when flat (its anchor).
+    from where its contact point was when flat (its anchor). Each foot carries a rigid clamp
+    reaching c along its axis toward the other foot; the strip (length L_b, inextensible)
+    leaves the clamp ends along the foot axes, so its end slopes are the foot pitches minus
+    its chord's slope. Its shape is the cubic with those end slopes; the chord follows from
+    the length, L_b·sinc(q) with q² = (2b1² - b1·b2 + 2b2²)/5 (exact for the symmetric arc,
+    second order otherwise).
     """
 
     def __init__(self, p: SimParams) -> None:
@@ -100,13 +127,11 @@ class Geometry:
         self.t = p.foot.thickness_m
         self.rho = p.foot.base_radius_m
         self.lb = p.body.length_m
+        self.clamp = p.body.clamp_reach_m
         self.attach = p.body.attach_height_m
 
-    def chord(self, a: Array) -> Array:
-        return self.lb * _sinc(a)
-
-    def centre_z(self, a: Array) -> Array:
-        return self.rho + (self.r - self.rho) * np.cos(a)
+    def centre_z(self, th: Array) -> Array:
+        return self.rho + (self.r - self.rho) * np.cos(th)
 
     def anchor_offset(self, th: Array) -> Array:
         """Foot centre x minus its anchor x for pitch th (rolling on the rounded base)."""
@@ -116,15 +141,38 @@ class Geometry:
         """Foot centre x minus its contact point x."""
         return -(self.r - self.rho) * np.sin(th)
 
-    def anchor_separation(self, a: Array) -> Array:
-        return self.chord(a) + self.anchor_offset(a) - self.anchor_offset(-a)
+    def shape(self, th1: Array, th2: Array) -> Shape:
+        c1, s1, c2, s2 = np.cos(th1), np.sin(th1), np.cos(th2), np.sin(th2)
+        zr = self.r - self.rho
+        z1 = self.rho + zr * c1
+        z2 = self.rho + zr * c2
+        cl = self.clamp
+        rise = z2 - z1 - cl * (s1 + s2)  # clamp end 2 minus clamp end 1, along z
+        # the chord slope psi is small: one pass from the chord at psi = 0
+        q = np.sqrt(np.maximum(2 * th1 * th1 - th1 * th2 + 2 * th2 * th2, 0.0) / 5.0) + 1e-12
+        psi = np.arcsin(np.clip(rise * q / (self.lb * np.sin(q)), -1.0, 1.0))
+        b1, b2 = th1 - psi, th2 - psi
+        q = np.sqrt(np.maximum(2 * b1 * b1 - b1 * b2 + 2 * b2 * b2, 0.0) / 5.0) + 1e-12
+        chord = self.lb * np.sin(q) / q
+        dx = chord * np.cos(psi) + cl * (c1 + c2)
+        return Shape(z1, z2, dx, b1, b2, chord, z1 + cl * s1, z2 - cl * s2)
 
-    def penetration(self, a: Array) -> Array:
-        """How far a sagging (alpha < 0) body would dip below the floor (m, >= 0)."""
+    def anchor_separation(self, th1: Array, th2: Array) -> Array:
+        return self.shape(th1, th2).dx + self.anchor_offset(th1) - self.anchor_offset(th2)
+
+    def penetration(self, sh: Shape) -> tuple[Array, Array, Array]:
+        """How far the rear clamp end, the front clamp end and a sagging strip's middle would
+        dip below the floor (m, >= 0). A clamp end stands attach_height above the floor when
+        its foot is flat; a foot pitching its clamp down lowers it. The strip's middle sags
+        below its chord like an arc with the mean end slope."""
+        base = self.attach - self.r
+        p1 = np.maximum(-(base + sh.end1_z), 0.0)
+        p2 = np.maximum(-(base + sh.end2_z), 0.0)
+        a = 0.5 * (sh.b1 - sh.b2)
         aa = np.maximum(-a, 1e-9)
-        sag = np.where(a < 0, self.lb * (1.0 - np.cos(aa)) / (2.0 * aa), 0.0)
-        attach_z = self.attach + self.centre_z(a) - self.r
-        return np.maximum(sag - attach_z, 0.0)
+        sag = np.where(a < 0, sh.chord * (1.0 - np.cos(aa)) / (2.0 * aa), 0.0)
+        mid = np.maximum(sag - (base + 0.5 * (sh.end1_z + sh.end2_z)), 0.0)
+        return p1, p2, mid
 
 
 class GaitModel:
@@ -137,68 +185,99 @@ class GaitModel:
         self.k_floor = params.body.floor_stiffness_n_m_rad / (params.body.length_m / 4.0) ** 2
 
     # ------------------------------------------------------------- energy --
-    def energy(self, a: Array, x: Array, m_a: Array, r_a: Array, a_ipmc: Array) -> Array:
-        """Potential energy (J); a, x, a_ipmc broadcast together, m_a/r_a end in a 3-vector."""
-        g = self.geo
-        lb = g.lb
-        c, s = np.cos(a), np.sin(a)
-        d = g.lb * _sinc(a)
-        z = g.rho + (g.r - g.rho) * c
-        u = 2.0 * self.ei / lb * (a - a_ipmc) ** 2 + 2.0 * self.w * z
-        u = u + _K * self.m**2 / d**3 * (1.0 + c**2)
-        pol = float(self.p.rear_foot_polarity) * self.m
-        # rear foot m1 = pol (c, 0, s) at x - d/2, front foot m2 = -pol (c, 0, -s) at x + d/2
-        u = u + _mag_energy(x - 0.5 * d, z, pol * c, pol * s, m_a, r_a)
-        u = u + _mag_energy(x + 0.5 * d, z, -pol * c, pol * s, m_a, r_a)
-        pen = g.penetration(a)
-        return u + 0.5 * self.k_floor * pen**2
-
-    def _minimise(
-        self, a0: Array, grid: Array, x: Array, m_a: Array, r_a: Array, a_ipmc: Array
+    def energy(
+        self, th1: Array, th2: Array, x: Array, m_a: Array, r_a: Array, moment: Array
     ) -> Array:
-        """Grid search around a0, then Newton steps (finite differences) kept in the cell."""
-        cand = a0[:, None] + grid[None, :]
-        u = self.energy(cand, x[:, None], m_a[:, None, :], r_a[:, None, :], a_ipmc[:, None])
-        i = np.clip(np.argmin(u, axis=1), 1, len(grid) - 2)
-        rows = np.arange(len(a0))
-        best = cand[rows, i]
-        h = grid[1] - grid[0]
-        a = best.copy()
-        fd = 1e-5
-        offs = np.array([-fd, 0.0, fd])
-        for _ in range(_NEWTON_STEPS):
-            pts = a[:, None] + offs[None, :]
-            e = self.energy(pts, x[:, None], m_a[:, None, :], r_a[:, None, :], a_ipmc[:, None])
-            d1 = (e[:, 2] - e[:, 0]) / (2 * fd)
-            d2 = (e[:, 2] - 2 * e[:, 1] + e[:, 0]) / fd**2
-            step = np.where(d2 > 0, -d1 / np.where(d2 > 0, d2, 1.0), 0.0)
-            a = np.clip(a + step, best - h, best + h)
-        return a
+        """Potential energy (J); th1, th2, x, moment broadcast together, m_a/r_a end in a
+        3-vector. moment is the IPMC's M = m0·V: equal and opposite end moments on the strip
+        (the paper's Fig. 3b), > 0 arches it."""
+        g = self.geo
+        sh = g.shape(th1, th2)
+        b1, b2 = sh.b1, sh.b2
+        u = 2.0 * self.ei / g.lb * (b1 * b1 + b1 * b2 + b2 * b2) + moment * (b2 - b1)
+        u = u + self.w * (sh.z1 + sh.z2)
+        # foot-foot: K m²/D³ [3 cos(th1 - phi) cos(th2 - phi) - cos(th1 - th2)], phi = slope
+        # of the centre-to-centre line (antiparallel moments)
+        dz = sh.z2 - sh.z1
+        d2 = sh.dx * sh.dx + dz * dz
+        dd = np.sqrt(d2)
+        ex, ez = sh.dx / dd, dz / dd
+        c1, s1, c2, s2 = np.cos(th1), np.sin(th1), np.cos(th2), np.sin(th2)
+        p1 = c1 * ex + s1 * ez
+        p2 = c2 * ex + s2 * ez
+        u = u + _K * self.m**2 / (d2 * dd) * (3.0 * p1 * p2 - (c1 * c2 + s1 * s2))
+        pol = float(self.p.rear_foot_polarity) * self.m
+        # rear foot m1 = pol (c1, 0, s1), front foot m2 = -pol (c2, 0, s2)
+        u = u + _mag_energy(x - 0.5 * sh.dx, sh.z1, pol * c1, pol * s1, m_a, r_a)
+        u = u + _mag_energy(x + 0.5 * sh.dx, sh.z2, -pol * c2, -pol * s2, m_a, r_a)
+        p1, p2, mid = g.penetration(sh)
+        # a foot tipped onto its face: a stiff wall beyond _PITCH_LIMIT_RAD (numerical guard)
+        w1 = np.maximum(np.abs(th1) - _PITCH_LIMIT_RAD, 0.0)
+        w2 = np.maximum(np.abs(th2) - _PITCH_LIMIT_RAD, 0.0)
+        walls = p1 * p1 + p2 * p2 + mid * mid + (w1 * w1 + w2 * w2) * _WALL_M2_PER_RAD2
+        return u + 0.5 * self.k_floor * walls
+
+    def _newton(
+        self, th: Array, x: Array, m_a: Array, r_a: Array, moment: Array, iters: int
+    ) -> Array:
+        """Damped Newton steps on (th1, th2) from th (n, 2): gradient and Hessian from a 3 x 3
+        stencil; an indefinite Hessian is shifted to positive definite (descent), and each
+        step is cut to the trust radius."""
+        h = _FD_RAD
+        offs = _STENCIL * h
+        xs, ms, rs, mos = x[:, None], m_a[:, None, :], r_a[:, None, :], moment[:, None]
+        for _ in range(iters):
+            e = self.energy(
+                th[:, 0:1] + offs[None, :, 0], th[:, 1:2] + offs[None, :, 1], xs, ms, rs, mos
+            )
+            g1 = (e[:, 1] - e[:, 2]) / (2 * h)
+            g2 = (e[:, 3] - e[:, 4]) / (2 * h)
+            h11 = (e[:, 1] - 2 * e[:, 0] + e[:, 2]) / (h * h)
+            h22 = (e[:, 3] - 2 * e[:, 0] + e[:, 4]) / (h * h)
+            h12 = (e[:, 5] - e[:, 6] - e[:, 7] + e[:, 8]) / (4 * h * h)
+            half_tr = 0.5 * (h11 + h22)
+            lam_min = half_tr - np.sqrt((0.5 * (h11 - h22)) ** 2 + h12 * h12)
+            scale = np.abs(half_tr) + 1e-12
+            shift = np.where(lam_min > 1e-3 * scale, 0.0, 1e-2 * scale - lam_min)
+            a11, a22 = h11 + shift, h22 + shift
+            det = a11 * a22 - h12 * h12
+            d1 = -(a22 * g1 - h12 * g2) / det
+            d2 = -(a11 * g2 - h12 * g1) / det
+            norm = np.sqrt(d1 * d1 + d2 * d2)
+            cut = np.minimum(1.0, _MAX_STEP_RAD / np.maximum(norm, 1e-15))
+            th = th + np.stack([d1 * cut, d2 * cut], axis=1)
+        return th
 
     # -------------------------------------------------------------- loads --
     def normal_forces(
-        self, a: Array, x: Array, m_a: Array, r_a: Array
+        self, th: Array, x: Array, m_a: Array, r_a: Array, sh: Shape | None = None
     ) -> tuple[Array, Array, Array, Array]:
         """(N_rear, N_front, N_body, F_x): floor reactions and the actuator's pull along x."""
         g = self.geo
-        half = 0.5 * g.chord(a)
-        z = g.centre_z(a)
+        th1, th2 = th[:, 0], th[:, 1]
+        if sh is None:
+            sh = g.shape(th1, th2)
         pol = float(self.p.rear_foot_polarity) * self.m
-        c, s = np.cos(a), np.sin(a)
-        x1, x2 = x - half, x + half
-        f1x, f1z, t1 = _mag_loads(x1, z, pol * c, pol * s, m_a, r_a)
-        f2x, f2z, t2 = _mag_loads(x2, z, -pol * c, pol * s, m_a, r_a)
-        c1x = x1 - g.contact_offset(a)
-        c2x = x2 - g.contact_offset(-a)
+        c1, s1, c2, s2 = np.cos(th1), np.sin(th1), np.cos(th2), np.sin(th2)
+        x1, x2 = x - 0.5 * sh.dx, x + 0.5 * sh.dx
+        f1x, f1z, t1 = _mag_loads(x1, sh.z1, pol * c1, pol * s1, m_a, r_a)
+        f2x, f2z, t2 = _mag_loads(x2, sh.z2, -pol * c2, -pol * s2, m_a, r_a)
+        c1x = x1 - g.contact_offset(th1)
+        c2x = x2 - g.contact_offset(th2)
         span = np.maximum(c2x - c1x, 1e-4)
-        n_b = self.k_floor * g.penetration(a)
+        p1, p2, mid = g.penetration(sh)
+        k = self.k_floor
+        # the clamp ends press on the floor where they are (they belong to their foot's rigid
+        # body, so their reaction is added to that foot's); the strip's middle at x
+        e1x = x1 + g.clamp * c1
+        e2x = x2 - g.clamp * c2
         # moments about the rear contact, y component: (r x F)_y = r_z F_x - r_x F_z
-        m_rest = z * (f1x + f2x) - (x1 - c1x) * (f1z - self.w) - (x2 - c1x) * (f2z - self.w)
-        m_rest = m_rest + t1 + t2
-        n2 = (m_rest - (x - c1x) * n_b) / span
-        n1 = 2 * self.w - f1z - f2z - n_b - n2
-        return n1, n2, n_b, f1x + f2x
-
+        m_rest = sh.z1 * f1x + sh.z2 * f2x - (x1 - c1x) * (f1z - self.w)
+        m_rest = m_rest - (x2 - c1x) * (f2z - self.w) + t1 + t2
+        m_rest = m_rest - k * (p1 * (e1x - c1x) + p2 * (e2x - c1x) + mid * (x - c1x))
+        n2 = m_rest / span
+        n1 = 2 * self.w - f1z - f2z - k * (p1 + p2 + mid) - n2
+        return n1 + k * p1, n2 + k * p2, k * mid, f1x + f2x
     # --------------------------------------------------------- stick-slip --
     def _slide(
         self,
@@ -271,6 +350,10 @@ class GaitModel:
         return np.where(np.isnan(out), 0.0, out)
 
     # ---------------------------------------------------------------- run --
+    def settle(self, th: Array, x: Array, m_a: Array, r_a: Array, moment: Array) -> Array:
+        """The shape the robot takes when put down flat: Newton descent from th."""
+        return self._newton(th, x, m_a, r_a, moment, _START_ITERS)
+
     def run(
         self,
         t_s: Array,
@@ -299,13 +382,10 @@ class GaitModel:
             friction_scatter = rng.standard_normal((n, 2))
         scat = np.clip(1.0 + fr.scatter * friction_scatter, 0.5, 1.5)
         mus, muk = fr.mu_static * scat, fr.mu_kinetic * scat
-        lb2ei = p.body.length_m / (2.0 * self.ei)
         geo = self.geo
+        iters = p.newton_iters
 
-        out_x = np.full((n, steps), np.nan)
-        out_a = np.full((n, steps), np.nan)
-        out_n1 = np.full((n, steps), np.nan)
-        out_n2 = np.full((n, steps), np.nan)
+        outs = {k: np.full((n, steps), np.nan) for k in ("x", "t1", "t2", "x1", "x2", "n1", "n2")}
 
         def actuator(k: int) -> tuple[Array, Array]:
             ang = magnet_angle_rad[:, k]
@@ -318,28 +398,33 @@ class GaitModel:
 
         x = np.asarray(start_x_m, dtype=float).copy()
         m_a, r_a = actuator(0)
-        a = self._minimise(np.zeros(n), _GRID_START, x, m_a, r_a, moment_n_m[:, 0] * lb2ei)
-        for _ in range(3):  # settle on the local grid so an unchanged input keeps alpha still
-            a = self._minimise(a, _GRID, x, m_a, r_a, moment_n_m[:, 0] * lb2ei)
-        a1 = x - 0.5 * geo.chord(a) - geo.anchor_offset(a)
-        a2 = a1 + geo.anchor_separation(a)
-        s_prev = geo.anchor_separation(a)
+        th = self.settle(np.zeros((n, 2)), x, m_a, r_a, moment_n_m[:, 0])
+        th_prev = th.copy()
+        a1 = x - 0.5 * geo.shape(th[:, 0], th[:, 1]).dx - geo.anchor_offset(th[:, 0])
+        s_prev = geo.anchor_separation(th[:, 0], th[:, 1])
+        a2 = a1 + s_prev
         last = steps
         for k in range(steps):
             if k > 0:
                 m_a, r_a = actuator(k)
-                a = self._minimise(a, _GRID, x, m_a, r_a, moment_n_m[:, k] * lb2ei)
-            s_new = geo.anchor_separation(a)
-            n1, n2, nb, fx = self.normal_forces(a, x, m_a, r_a)
+                guess = th + np.clip(th - th_prev, -_MAX_STEP_RAD, _MAX_STEP_RAD)
+                th_prev = th
+                th = self._newton(guess, x, m_a, r_a, moment_n_m[:, k], iters)
+            t1, t2 = th[:, 0], th[:, 1]
+            sh = geo.shape(t1, t2)
+            s_new = sh.dx + geo.anchor_offset(t1) - geo.anchor_offset(t2)
+            n1, n2, nb, fx = self.normal_forces(th, x, m_a, r_a, sh)
             d1, d2 = self._slide(s_new - s_prev, fx, n1, n2, nb, mus, muk, dt)
             a1 += d1
             a2 += d2
             s_prev = s_new
-            x = 0.5 * (a1 + geo.anchor_offset(a) + a2 + geo.anchor_offset(-a))
-            out_x[:, k] = x * 1e3
-            out_a[:, k] = a
-            out_n1[:, k] = n1
-            out_n2[:, k] = n2
+            x1 = a1 + geo.anchor_offset(t1)
+            x2 = a2 + geo.anchor_offset(t2)
+            x = 0.5 * (x1 + x2)
+            for key, val in (("x", x), ("t1", t1), ("t2", t2), ("x1", x1), ("x2", x2)):
+                outs[key][:, k] = val
+            outs["n1"][:, k] = n1
+            outs["n2"][:, k] = n2
             if k % 50 == 0:
                 if on_step is not None:
                     on_step(k)
@@ -347,11 +432,16 @@ class GaitModel:
                     last = k + 1
                     break
         sl = slice(0, last)
+        o = {k: v[:, sl] for k, v in outs.items()}
         return GaitResult(
             t_s=np.asarray(t_s[sl]),
-            x_mm=out_x[:, sl],
-            alpha_rad=out_a[:, sl],
-            n_rear_n=out_n1[:, sl],
-            n_front_n=out_n2[:, sl],
+            x_mm=o["x"] * 1e3,
+            alpha_rad=0.5 * (o["t1"] - o["t2"]),
+            pitch_rear_rad=o["t1"],
+            pitch_front_rad=o["t2"],
+            x_rear_mm=o["x1"] * 1e3,
+            x_front_mm=o["x2"] * 1e3,
+            n_rear_n=o["n1"],
+            n_front_n=o["n2"],
             reached_s=np.full(n, float(t_s[last - 1])),
         )

@@ -70,6 +70,9 @@ class BodyParams:
     # Height of the strip's clamped ends above the trough floor when the feet stand flat. The
     # clamps hold the strip low on the feet, so a sag (U shape) soon touches the floor [A][CAL].
     attach_height_m: float = 1.6e-3
+    # How far each foot's rigid clamp reaches along its axis from the foot centre toward the
+    # other foot; the strip's free length L_b runs between the clamp ends [A].
+    clamp_reach_m: float = 5.0e-3
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
     m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
@@ -170,6 +173,9 @@ class SimParams:
     stage: StageParams = field(default_factory=StageParams)
     sensor: SensorParams = field(default_factory=SensorParams)
     dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (facts §8)
+    # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
+    # checked against 4 steps in docs/simulation.md
+    newton_iters: int = 1
     tick_s: float = 0.001  # [P §1] the 1 kHz control tick
     # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
     # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).
