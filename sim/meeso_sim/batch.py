@@ -22,6 +22,7 @@ from .sensor import SensorGeometry
 
 Array = npt.NDArray[np.float64]
 CONTROLLERS = ("ideal", "firmware")
+MODELS = ("reduced", "3d")
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,15 @@ def control_trace(
     return run_firmware(law, t_ticks, field_fn, seeds, params)
 
 
+def _model(params: SimParams, model: str, medium: str | None) -> GaitModel:
+    """The reduced model, or the 3D one (imported only when asked: it loads MuJoCo)."""
+    if model == "3d":
+        from .mujoco_sim import Mujoco3dModel
+
+        return Mujoco3dModel(params, medium=medium)  # type: ignore[return-value]
+    return GaitModel(params)
+
+
 def run_batch(
     laws: Sequence[LawSpec],
     trials: int,
@@ -77,7 +87,12 @@ def run_batch(
     progress: bool = False,
     keep_traces: bool = False,
     label: str = "sim",
+    model: str = "reduced",
+    medium: str | None = None,
 ) -> BatchResult:
+    """model "3d" runs the MuJoCo model (medium "paper" or "rig", default params.model3d's)."""
+    if model not in MODELS:
+        raise ValueError(f"model {model!r}: use one of {', '.join(MODELS)}")
     sched = schedule or FrequencySchedule(1.0)
     rng = np.random.default_rng(seed)
     base = draw_trials(
@@ -89,7 +104,8 @@ def run_batch(
     seeds = [seed * 1000 + j for j in range(trials)]
 
     tick = params.tick_s
-    stride = max(round(params.dt_gait_s / tick), 1)
+    dt_model = params.model3d.dt_s if model == "3d" else params.dt_gait_s
+    stride = max(round(dt_model / tick), 1)
     t_ticks = np.arange(round(duration_s / tick), dtype=np.float64) * tick
     t_gait = t_ticks[::stride]
     chain = ActuatorChain(params.stage, params.ipmc, params.body, tick)
@@ -109,7 +125,7 @@ def run_batch(
     angle = sched.angle_rad(t_gait)[None, :] + allt.phase_rad[:, None]
     moment = np.concatenate(moments, axis=0)
     gbar = Progress(f"{label}: gait   ", len(t_gait), enabled=progress)
-    gait = GaitModel(params).run(
+    gait = _model(params, model, medium).run(
         t_gait,
         angle,
         moment,

@@ -160,6 +160,44 @@ class SensorParams:
 
 
 @dataclass(frozen=True)
+class Model3dParams:
+    """The 3D MuJoCo model's own values (sim/meeso_sim/mujoco_model.py, docs/simulation.md §8).
+
+    Shared values (feet, body length, EI, m0, actuator, noise) come from the other groups.
+    """
+
+    n_segments: int = 15  # [P Eq. 9] N rigid elements, N - 1 torsional springs k = nEI/L
+    strip_width_m: float = 5e-3  # [A] IPMC strip width (facts: w = 3-5 mm)
+    strip_thickness_m: float = 0.2e-3  # [M] hydrated Nafion-117 IPMC, 0.18-0.22 mm
+    strip_density_kg_m3: float = 2000.0  # [A] Nafion (~2.0 g/cm³) with thin Pt electrodes
+    joint_damping_n_m_s: float = 1e-7  # [A] light, numerical; the strip's own losses are unknown
+    # Height of the strip above the feet's axes. The clamps hold it on the axis [A]: with the
+    # feet repelling each other (~0.05 N), a strip held low would be a lever that folds them.
+    strip_z_m: float = 0.0
+    clamp_length_m: float = 3e-3  # [A] along x, from each foot's inner face to the strip
+    clamp_width_m: float = 6e-3  # [A] along y
+    clamp_height_m: float = 2e-3  # [A] along z, centred on the strip
+    clamp_density_kg_m3: float = 1200.0  # [A] plastic
+    trough_diameter_m: float = 14e-3  # [P §1] half-cylindrical trough
+    trough_facets: int = 24  # [S] MuJoCo: boxes on the arc (7.5 deg facets, 180 deg)
+    trough_x_range_m: tuple[float, float] = (-0.08, 0.14)  # [A] covers the 0-60 mm run
+    mu: float = 0.35  # [A] one MuJoCo coefficient between the facts' mu_s 0.4 and mu_k 0.3
+    # contacts: stiff enough for ~5 µm penetration, timeconst >= 2 dt (MuJoCo's refsafe) [S]
+    solref_timeconst_s: float = 0.004
+    solimp: tuple[float, float, float] = (0.95, 0.99, 0.0001)  # [S] MuJoCo docs, width 0.1 mm
+    impratio: float = 10.0  # [S] MuJoCo docs: elliptic cones with a large impratio against creep
+    dt_s: float = 0.002  # [CAL] by the convergence check (halving it: < 2 % at x = 0)
+    # medium "paper": the paper's WEBOTS model (buoyancy, no viscous water, no tether) [P §5];
+    # "rig": MuJoCo's inertia-box water drag (rho, mu of water [S]) and the tether's drag.
+    medium: str = "paper"
+    water_density_kg_m3: float = 1000.0  # [S]
+    water_viscosity_pa_s: float = 0.0009  # [S] water at 25 C
+    # Lumped drag of the tether wire on the rear foot (it passes through that ring) along x,
+    # N per m/s [A][CAL]: the only free parameter of the rig medium.
+    tether_drag_n_s_m: float = 0.05
+
+
+@dataclass(frozen=True)
 class SimParams:
     foot: FootParams = field(default_factory=FootParams)
     body: BodyParams = field(default_factory=BodyParams)
@@ -174,6 +212,7 @@ class SimParams:
     # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
     # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).
     rear_foot_polarity: int = -1
+    model3d: Model3dParams = field(default_factory=Model3dParams)
 
 
 DEFAULT = SimParams()

@@ -1,0 +1,202 @@
+"""The 3D model's stepping loop: every trial of a batch in one persistent mujoco.Batch.
+
+Each step (dt = Model3dParams.dt_s): read every simulation's foot poses, compute in numpy,
+vectorised across the batch, the force (Eq. 2) and torque (Eq. 3) on each foot from the
+actuation dipole and from the other foot (magnetics.py), write them to xfrc_applied at the
+magnet centres (the feet's centres of mass), write the IPMC moment M = m0 V to every hinge
+(qfrc_applied: a uniform moment on the strip is the same torque at each joint, and the same
+as the paper's equal and opposite end torques; a test checks the two agree), add the
+tether's drag in the rig medium, and step all simulations on the machine's threads. Python
+callbacks are not used: mujoco.Batch refuses them, and they would take the GIL every step.
+
+`import mujoco` happens here only; the reduced model never imports this module.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from .magnet import MagnetTrials, dipole_direction
+from .magnetics import dipole_field, dipole_force
+from .mujoco_model import foot_spacing_m, mjcf
+from .params import DEFAULT, SimParams
+
+Array = npt.NDArray[np.float64]
+SETTLE_S = 0.3  # the robot settles under the t = 0 loads before the clock starts
+RECORD_EVERY_S = 0.01  # trajectory sampling (the metrics interpolate between samples)
+
+
+@dataclass(frozen=True)
+class Gait3dResult:
+    """GaitResult's fields (so metrics and experiments take either model) plus the 3D pose."""
+
+    t_s: Array  # (steps,)
+    x_mm: Array  # (n, steps) robot position (mean of the foot centres)
+    alpha_rad: Array  # (n, steps) (elevation of the rear foot - that of the front) / 2
+    n_rear_n: Array  # (n, steps) not computed by the 3D model (NaN)
+    n_front_n: Array
+    reached_s: Array  # (n,)
+    pitch_rear_rad: Array  # (n, steps) elevation of each foot's axis (+ = its +x end up)
+    pitch_front_rad: Array
+    x_rear_mm: Array  # (n, steps) foot centres
+    x_front_mm: Array
+    z_rear_mm: Array
+    z_front_mm: Array
+
+
+def load_model(p: SimParams = DEFAULT, **kw: object) -> object:
+    import mujoco
+
+    return mujoco.MjModel.from_xml_string(mjcf(p, **kw))  # type: ignore[arg-type]
+
+
+def threads() -> int:
+    env = os.environ.get("MEESO_SIM_THREADS")
+    return int(env) if env else max(os.cpu_count() or 1, 1)
+
+
+class Mujoco3dModel:
+    """Same `run` as gait.GaitModel; t_s is the physics step grid (dt = model3d.dt_s)."""
+
+    def __init__(self, params: SimParams = DEFAULT, *, medium: str | None = None) -> None:
+        self.p = params
+        self.medium = medium or params.model3d.medium
+        self.model = load_model(params, medium=self.medium)
+
+    def run(
+        self,
+        t_s: Array,
+        magnet_angle_rad: Array,
+        moment_n_m: Array,
+        trials: MagnetTrials,
+        start_x_m: Array,
+        rng: np.random.Generator,
+        *,
+        stop_x_mm: float | None = None,
+        on_step: Callable[[int], None] | None = None,
+        friction_scatter: Array | None = None,
+        actuator_on: bool = True,
+    ) -> Gait3dResult:
+        import mujoco
+        from mujoco.batch import Batch
+
+        p = self.p
+        m3 = p.model3d
+        model = self.model
+        n, steps = magnet_angle_rad.shape
+        dt = float(model.opt.timestep)  # type: ignore[attr-defined]
+        if steps > 1 and abs((t_s[1] - t_s[0]) - dt) > 1e-9:
+            raise ValueError(f"t_s step {t_s[1] - t_s[0]:g} s must equal the 3D dt {dt:g} s")
+
+        def bid(name: str) -> int:
+            return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name))
+
+        def gid(name: str) -> int:
+            return int(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, name))
+
+        b_r, b_f = bid("foot_rear"), bid("foot_front")
+        hinge_dofs = np.array(
+            [
+                model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, f"bend{i}")]  # type: ignore[attr-defined]
+                for i in range(1, m3.n_segments)
+            ]
+        )
+        batch = Batch(model, n, threads(), persistent=True)
+        qpos, qvel = batch.bind("qpos"), batch.bind("qvel")
+        xpos, xmat = batch.bind("xpos"), batch.bind("xmat")
+        xfrc, qfrc = batch.bind("xfrc_applied"), batch.bind("qfrc_applied")
+        fr = p.friction
+        if friction_scatter is None:
+            friction_scatter = rng.standard_normal((n, 2))
+        scat = np.clip(1.0 + fr.scatter * np.asarray(friction_scatter), 0.5, 1.5)
+        gfr = batch.expand("geom_friction")
+        gfr[:, gid("foot_rear"), 0] = m3.mu * scat[:, 0]
+        gfr[:, gid("foot_front"), 0] = m3.mu * scat[:, 1]
+        x0 = np.asarray(start_x_m, dtype=float) - foot_spacing_m(p) / 2
+        qpos[:, 0] = x0
+        mujoco.mj_forward(model, mujoco.MjData(model))
+        batch.forward()
+
+        pol = float(p.rear_foot_polarity) * p.foot.moment_am2
+        m_act = p.actuator.moment_am2 if actuator_on else 0.0
+        c_tether = m3.tether_drag_n_s_m if self.medium == "rig" else 0.0
+        jit_a, jit_p = trials.jitter_angle_rad, trials.jitter_pos_m
+
+        def apply_loads(k: int) -> None:
+            pos = np.stack([xpos[:, b_r], xpos[:, b_f]], axis=1)  # (n, 2, 3)
+            ax = np.stack([xmat[:, b_r, 0::3], xmat[:, b_f, 0::3]], axis=1)  # body x axes
+            m_feet = ax * np.array([pol, -pol])[None, :, None]
+            ang = magnet_angle_rad[:, k]
+            r_a = trials.position_m
+            if jit_a > 0:
+                ang = ang + rng.normal(0.0, jit_a, n)
+                r_a = r_a + rng.normal(0.0, jit_p, (n, 3))
+            m_a = (m_act * dipole_direction(ang, trials.tilt_rad))[:, None, :]
+            r_a = np.asarray(r_a)[:, None, :]
+            other_m, other_p = m_feet[:, ::-1], pos[:, ::-1]
+            force = dipole_force(m_a, r_a, m_feet, pos) + dipole_force(
+                other_m, other_p, m_feet, pos
+            )
+            field = dipole_field(m_a, r_a, pos) + dipole_field(other_m, other_p, pos)
+            torque = np.cross(m_feet, field)
+            xfrc[:, b_r, :3] = force[:, 0]
+            xfrc[:, b_r, 3:] = torque[:, 0]
+            xfrc[:, b_f, :3] = force[:, 1]
+            xfrc[:, b_f, 3:] = torque[:, 1]
+            if c_tether > 0:
+                xfrc[:, b_r, 0] -= c_tether * qvel[:, 0]
+            qfrc[:, hinge_dofs] = moment_n_m[:, k][:, None]
+
+        vel = mujoco.mjtStage.mjSTAGE_VEL
+        for _ in range(round(SETTLE_S / dt)):
+            apply_loads(0)
+            batch.step(stage=vel)
+
+        every = max(round(RECORD_EVERY_S / dt), 1)
+        rec = list(range(0, steps, every))
+        cols = {
+            k: np.full((n, len(rec)), np.nan) for k in ("x", "xr", "xf", "zr", "zf", "pr", "pf")
+        }
+        last = len(rec)
+        j = 0
+        for k in range(steps):
+            if k % every == 0:
+                xr, xf = xpos[:, b_r], xpos[:, b_f]
+                cols["xr"][:, j] = xr[:, 0] * 1e3
+                cols["xf"][:, j] = xf[:, 0] * 1e3
+                cols["zr"][:, j] = xr[:, 2] * 1e3
+                cols["zf"][:, j] = xf[:, 2] * 1e3
+                cols["x"][:, j] = 0.5 * (xr[:, 0] + xf[:, 0]) * 1e3
+                cols["pr"][:, j] = np.arctan2(xmat[:, b_r, 6], xmat[:, b_r, 0])
+                cols["pf"][:, j] = np.arctan2(xmat[:, b_f, 6], xmat[:, b_f, 0])
+                j += 1
+                if j % 5 == 0:
+                    if on_step is not None:
+                        on_step(k)
+                    if stop_x_mm is not None and np.all(cols["x"][:, j - 1] > stop_x_mm):
+                        last = j
+                        break
+            apply_loads(k)
+            batch.step(stage=vel)
+        sl = slice(0, last)
+        t_rec = np.asarray(t_s)[rec][sl]
+        nan = np.full((n, last), np.nan)
+        return Gait3dResult(
+            t_s=t_rec,
+            x_mm=cols["x"][:, sl],
+            alpha_rad=0.5 * (cols["pr"][:, sl] - cols["pf"][:, sl]),
+            n_rear_n=nan,
+            n_front_n=nan.copy(),
+            reached_s=np.full(n, float(t_rec[-1])),
+            pitch_rear_rad=cols["pr"][:, sl],
+            pitch_front_rad=cols["pf"][:, sl],
+            x_rear_mm=cols["xr"][:, sl],
+            x_front_mm=cols["xf"][:, sl],
+            z_rear_mm=cols["zr"][:, sl],
+            z_front_mm=cols["zf"][:, sl],
+        )
