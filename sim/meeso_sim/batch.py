@@ -71,7 +71,7 @@ def _model(params: SimParams, model: str, medium: str | None) -> GaitModel:
         from .mujoco_sim import Mujoco3dModel
 
         return Mujoco3dModel(params, medium=medium)  # type: ignore[return-value]
-    return GaitModel(params)
+    return GaitModel(params, medium=medium)
 
 
 def run_batch(

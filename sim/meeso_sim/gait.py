@@ -36,7 +36,7 @@ _FD_RAD = 2e-4  # finite-difference step of the Newton stencil
 _MAX_STEP_RAD = 0.05  # trust radius of one Newton step
 _START_ITERS = 40  # Newton steps from flat when the robot is put down
 _PITCH_LIMIT_RAD = 1.3  # a foot pitched further would lie on its face (guard only)
-_WALL_M2_PER_RAD2 = 1e-4  # the guard's stiffness in floor-penetration units (1 cm per rad)
+_WALL_N_M_PER_RAD = 0.05  # the guard's stiffness: 10x the foot-foot torque scale
 # stencil offsets (th1, th2) in units of _FD_RAD: centre, ±1, ±2, corners
 _STENCIL = np.array(
     [[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=float
@@ -104,80 +104,126 @@ class Shape:
     b1: Array  # strip end slopes relative to its chord (rear, front)
     b2: Array
     chord: Array  # strip chord length
-    end1_z: Array  # heights of the strip's two ends (the clamp ends, at the foot axes' level)
+    end1_z: Array  # heights of the strip's two ends (at the clamp ends)
     end2_z: Array
+    low1_z: Array  # heights of the clamps' lower outer edges (the floor must stay below)
+    low2_z: Array
 
 
 class Geometry:
-    """Kinematics of the feet and the strip (all lengths in m).
+    """Kinematics of the feet, clamps and strip (all lengths in m), as the 3D model's.
 
     A foot in side view is its 2R x t section with the bottom rounded (the silicone wrap) to
     a radius rho <= t/2: it rolls on that arc without slipping while it pitches, so a pitch
     th lifts its centre to rho + (R - rho) cos th and moves it by -rho th - (R - rho) sin th
     from where its contact point was when flat (its anchor). Each foot carries a rigid clamp
-    reaching c along its axis toward the other foot; the strip (length L_b, inextensible)
-    leaves the clamp ends along the foot axes, so its end slopes are the foot pitches minus
-    its chord's slope. Its shape is the cubic with those end slopes; the chord follows from
-    the length, L_b·sinc(q) with q² = (2b1² - b1·b2 + 2b2²)/5 (exact for the symmetric arc,
-    second order otherwise).
+    reaching c = t/2 + clamp length along its axis toward the other foot, holding the strip
+    at height z_s above the axis. The strip (length L_b, inextensible) leaves the clamps
+    along the foot axes, so its end slopes are the foot pitches minus its chord's slope. Its
+    shape is the cubic with those end slopes; the chord follows from the length,
+    L_b·sinc(q) with q² = (2b1² - b1·b2 + 2b2²)/5 (exact for the symmetric arc, second order
+    otherwise).
     """
 
     def __init__(self, p: SimParams) -> None:
+        m3 = p.model3d
         self.r = p.foot.radius_m
         self.t = p.foot.thickness_m
         self.rho = p.foot.base_radius_m
+        self.flat = 0.5 * p.foot.thickness_m - p.foot.base_radius_m  # half the flat base
         self.lb = p.body.length_m
-        self.clamp = p.body.clamp_reach_m
-        self.attach = p.body.attach_height_m
+        self.clamp = 0.5 * p.foot.thickness_m + m3.clamp_length_m
+        self.strip_z = m3.strip_z_m
+        self.low_z = m3.strip_z_m - 0.5 * m3.clamp_height_m  # clamp bottom vs the axis
+        # strip shape for end slopes b1 = a + e, b2 = -a + e (a arch, e S): bending energy
+        # (EI/L)(k_arch (2a)² + k_s (2e)²) and chord L sinc(q), q² = q_arch (2a)² + q_s (2e)²
+        if p.body.strip_shape == "sine":
+            # half- and full-sine (the pinned strip's first two buckling modes):
+            # (pi² EI/4L)(a² + 4e²), chord L (1 - (a² + e²)/4)
+            self.k_arch, self.k_s = np.pi**2 / 16, np.pi**2 / 4
+            self.q_arch, self.q_s = 1.5 / 4, 1.5 / 4
+        elif p.body.strip_shape == "arc_sine":
+            # the arc for the arch mode (exact under equal and opposite end moments), the
+            # full sine for the S mode
+            self.k_arch, self.k_s = 0.5, np.pi**2 / 4
+            self.q_arch, self.q_s = 0.25, 1.5 / 4
+        else:  # the cubic with those end slopes (exact arc when e = 0): (2EI/L)(a² + 3e²)
+            self.k_arch, self.k_s = 0.5, 1.5
+            self.q_arch, self.q_s = 0.25, 0.15
 
     def centre_z(self, th: Array) -> Array:
-        return self.rho + (self.r - self.rho) * np.cos(th)
+        return self.rho + (self.r - self.rho) * np.cos(th) + self.flat * np.abs(np.sin(th))
 
     def anchor_offset(self, th: Array) -> Array:
-        """Foot centre x minus its anchor x for pitch th (rolling on the rounded base)."""
-        return -self.rho * th - (self.r - self.rho) * np.sin(th)
+        """Foot centre x minus its anchor x for pitch th (tipping onto a rounded corner, then
+        rolling on it)."""
+        sg = np.sign(th)
+        return -self.rho * th - (self.r - self.rho) * np.sin(th) + sg * self.flat * (np.cos(th) - 1)
 
     def contact_offset(self, th: Array) -> Array:
         """Foot centre x minus its contact point x."""
-        return -(self.r - self.rho) * np.sin(th)
+        return -(self.r - self.rho) * np.sin(th) + np.sign(th) * self.flat * np.cos(th)
 
     def shape(self, th1: Array, th2: Array) -> Shape:
         c1, s1, c2, s2 = np.cos(th1), np.sin(th1), np.cos(th2), np.sin(th2)
         zr = self.r - self.rho
-        z1 = self.rho + zr * c1
-        z2 = self.rho + zr * c2
-        cl = self.clamp
-        rise = z2 - z1 - cl * (s1 + s2)  # clamp end 2 minus clamp end 1, along z
+        z1 = self.rho + zr * c1 + self.flat * np.abs(s1)
+        z2 = self.rho + zr * c2 + self.flat * np.abs(s2)
+        cl, sz = self.clamp, self.strip_z
+        # strip ends: rear centre + c·u1 + z_s·n1, front centre - c·u2 + z_s·n2, with the axis
+        # u = (cos th, sin th) and the foot's up-normal n = (-sin th, cos th)
+        end1_z = z1 + cl * s1 + sz * c1
+        end2_z = z2 - cl * s2 + sz * c2
+        rise = end2_z - end1_z
         # the chord slope psi is small: one pass from the chord at psi = 0
-        q = np.sqrt(np.maximum(2 * th1 * th1 - th1 * th2 + 2 * th2 * th2, 0.0) / 5.0) + 1e-12
+        q = np.sqrt(self.q_arch * (th1 - th2) ** 2 + self.q_s * (th1 + th2) ** 2) + 1e-12
         psi = np.arcsin(np.clip(rise * q / (self.lb * np.sin(q)), -1.0, 1.0))
         b1, b2 = th1 - psi, th2 - psi
-        q = np.sqrt(np.maximum(2 * b1 * b1 - b1 * b2 + 2 * b2 * b2, 0.0) / 5.0) + 1e-12
+        q = np.sqrt(self.q_arch * (b1 - b2) ** 2 + self.q_s * (b1 + b2) ** 2) + 1e-12
         chord = self.lb * np.sin(q) / q
-        dx = chord * np.cos(psi) + cl * (c1 + c2)
-        return Shape(z1, z2, dx, b1, b2, chord, z1 + cl * s1, z2 - cl * s2)
+        dx = chord * np.cos(psi) + cl * (c1 + c2) + sz * (s2 - s1)
+        lz = self.low_z
+        return Shape(
+            z1, z2, dx, b1, b2, chord, end1_z, end2_z, z1 + cl * s1 + lz * c1, z2 - cl * s2 + lz * c2
+        )
 
     def anchor_separation(self, th1: Array, th2: Array) -> Array:
         return self.shape(th1, th2).dx + self.anchor_offset(th1) - self.anchor_offset(th2)
 
     def penetration(self, sh: Shape) -> tuple[Array, Array, Array]:
-        """How far the rear clamp end, the front clamp end and a sagging strip's middle would
-        dip below the floor (m, >= 0). A clamp end stands attach_height above the floor when
-        its foot is flat; a foot pitching its clamp down lowers it. The strip's middle sags
-        below its chord like an arc with the mean end slope."""
-        base = self.attach - self.r
-        p1 = np.maximum(-(base + sh.end1_z), 0.0)
-        p2 = np.maximum(-(base + sh.end2_z), 0.0)
+        """How far the rear clamp, the front clamp and a sagging strip's middle would dip
+        below the floor (m, >= 0). The strip's middle sags below its chord like an arc with
+        the mean end slope."""
+        p1 = np.maximum(-sh.low1_z, 0.0)
+        p2 = np.maximum(-sh.low2_z, 0.0)
         a = 0.5 * (sh.b1 - sh.b2)
         aa = np.maximum(-a, 1e-9)
         sag = np.where(a < 0, sh.chord * (1.0 - np.cos(aa)) / (2.0 * aa), 0.0)
-        mid = np.maximum(sag - (base + 0.5 * (sh.end1_z + sh.end2_z)), 0.0)
+        mid = np.maximum(sag - 0.5 * (sh.end1_z + sh.end2_z), 0.0)
         return p1, p2, mid
 
 
 class GaitModel:
-    def __init__(self, params: SimParams = DEFAULT) -> None:
+    def __init__(self, params: SimParams = DEFAULT, *, medium: str | None = None) -> None:
+        """medium "paper" (the paper's simulation: no water drag, no tether) or "rig" (the
+        experiment: water drag on both feet and the tether's drag on the rear foot);
+        default params.model3d.medium, as the 3D model."""
         self.p = params
+        self.medium = medium or params.model3d.medium
+        if self.medium not in ("paper", "rig"):
+            raise ValueError(f"medium {self.medium!r}: use 'paper' or 'rig'")
+        fr = params.friction
+        rig = self.medium == "rig"
+        water = fr.water_drag_n_s_m if rig else 0.0
+        tether = params.model3d.tether_drag_n_s_m if rig else 0.0
+        self.drag_rear_n_s_m = fr.viscous_n_s_m + water + tether
+        self.drag_front_n_s_m = fr.viscous_n_s_m + water
+        # what slides with a foot: the ring, its clamp, half the strip [C]
+        m3 = params.model3d
+        clamp = m3.clamp_density_kg_m3 * m3.clamp_length_m * m3.clamp_width_m * m3.clamp_height_m
+        strip = m3.strip_density_kg_m3 * params.body.length_m * m3.strip_width_m
+        strip *= m3.strip_thickness_m
+        self.slide_mass_kg = params.foot.mass_kg + clamp + 0.5 * strip
         self.geo = Geometry(params)
         self.m = params.foot.moment_am2
         self.w = params.foot.weight_n
@@ -194,7 +240,8 @@ class GaitModel:
         g = self.geo
         sh = g.shape(th1, th2)
         b1, b2 = sh.b1, sh.b2
-        u = 2.0 * self.ei / g.lb * (b1 * b1 + b1 * b2 + b2 * b2) + moment * (b2 - b1)
+        a, e = b1 - b2, b1 + b2  # twice the arch and the S end slopes
+        u = self.ei / g.lb * (g.k_arch * a * a + g.k_s * e * e) + moment * (b2 - b1)
         u = u + self.w * (sh.z1 + sh.z2)
         # foot-foot: K m²/D³ [3 cos(th1 - phi) cos(th2 - phi) - cos(th1 - th2)], phi = slope
         # of the centre-to-centre line (antiparallel moments)
@@ -214,15 +261,25 @@ class GaitModel:
         # a foot tipped onto its face: a stiff wall beyond _PITCH_LIMIT_RAD (numerical guard)
         w1 = np.maximum(np.abs(th1) - _PITCH_LIMIT_RAD, 0.0)
         w2 = np.maximum(np.abs(th2) - _PITCH_LIMIT_RAD, 0.0)
-        walls = p1 * p1 + p2 * p2 + mid * mid + (w1 * w1 + w2 * w2) * _WALL_M2_PER_RAD2
-        return u + 0.5 * self.k_floor * walls
+        u = u + 0.5 * _WALL_N_M_PER_RAD * (w1 * w1 + w2 * w2)
+        return u + 0.5 * self.k_floor * (p1 * p1 + p2 * p2 + mid * mid)
 
     def _newton(
-        self, th: Array, x: Array, m_a: Array, r_a: Array, moment: Array, iters: int
+        self,
+        th: Array,
+        x: Array,
+        m_a: Array,
+        r_a: Array,
+        moment: Array,
+        iters: int,
+        inertia: tuple[Array, float] | None = None,
     ) -> Array:
         """Damped Newton steps on (th1, th2) from th (n, 2): gradient and Hessian from a 3 x 3
         stencil; an indefinite Hessian is shifted to positive definite (descent), and each
-        step is cut to the trust radius."""
+        step is cut to the trust radius.
+
+        inertia = (th_pred, I/dt²): minimise U + I/(2dt²)·|th - th_pred|² instead, the
+        implicit-Euler step of the feet's pitch dynamics (th_pred = th + dt·omega)."""
         h = _FD_RAD
         offs = _STENCIL * h
         xs, ms, rs, mos = x[:, None], m_a[:, None, :], r_a[:, None, :], moment[:, None]
@@ -235,6 +292,12 @@ class GaitModel:
             h11 = (e[:, 1] - 2 * e[:, 0] + e[:, 2]) / (h * h)
             h22 = (e[:, 3] - 2 * e[:, 0] + e[:, 4]) / (h * h)
             h12 = (e[:, 5] - e[:, 6] - e[:, 7] + e[:, 8]) / (4 * h * h)
+            if inertia is not None:
+                pred, i_dt2 = inertia
+                g1 = g1 + i_dt2 * (th[:, 0] - pred[:, 0])
+                g2 = g2 + i_dt2 * (th[:, 1] - pred[:, 1])
+                h11 = h11 + i_dt2
+                h22 = h22 + i_dt2
             half_tr = 0.5 * (h11 + h22)
             lam_min = half_tr - np.sqrt((0.5 * (h11 - h22)) ** 2 + h12 * h12)
             scale = np.abs(half_tr) + 1e-12
@@ -269,8 +332,8 @@ class GaitModel:
         k = self.k_floor
         # the clamp ends press on the floor where they are (they belong to their foot's rigid
         # body, so their reaction is added to that foot's); the strip's middle at x
-        e1x = x1 + g.clamp * c1
-        e2x = x2 - g.clamp * c2
+        e1x = x1 + g.clamp * c1 - g.low_z * s1
+        e2x = x2 - g.clamp * c2 - g.low_z * s2
         # moments about the rear contact, y component: (r x F)_y = r_z F_x - r_x F_z
         m_rest = sh.z1 * f1x + sh.z2 * f2x - (x1 - c1x) * (f1z - self.w)
         m_rest = m_rest - (x2 - c1x) * (f2z - self.w) + t1 + t2
@@ -289,18 +352,27 @@ class GaitModel:
         mus: Array,
         muk: Array,
         dt: float,
+        v1: Array,
+        v2: Array,
     ) -> tuple[Array, Array]:
-        """Slides (d1, d2) of the two anchors, d2 - d1 = ds, from Coulomb friction."""
+        """Slides (d1, d2) of the two anchors in one step, d2 - d1 = ds, from Coulomb
+        friction per foot, the medium's linear drag on each foot and each foot's inertia
+        (m, sliding at v1, v2 in the last step): a foot can anchor only if its static
+        friction holds the actuator's pull, the other foot's kinetic friction and drag, and
+        the force that accelerates the other foot (and stops this one)."""
         n1 = np.maximum(n1, 0.0)
         n2 = np.maximum(n2, 0.0)
         nb = np.maximum(nb, 0.0)
-        cv = self.p.friction.viscous_n_s_m / dt
+        m_dt2 = self.slide_mass_kg / dt**2
+        cv1 = self.drag_rear_n_s_m / dt + m_dt2
+        cv2 = self.drag_front_n_s_m / dt + m_dt2
+        fx = fx + self.slide_mass_kg * (v1 + v2) / dt  # momentum carried into the step
         k1, k2 = muk[:, 0] * n1, muk[:, 1] * n2
         kb = 0.5 * (muk[:, 0] + muk[:, 1]) * nb
         sds = np.sign(ds)
         # A: rear anchored, front slides ds.  B: front anchored, rear slides -ds.
-        react_a = fx - k2 * sds - cv * ds - kb * sds
-        react_b = fx + k1 * sds + cv * ds + kb * sds
+        react_a = fx - k2 * sds - cv2 * ds - kb * sds
+        react_b = fx + k1 * sds + cv1 * ds + kb * sds
         ok_a = np.abs(react_a) <= mus[:, 0] * n1
         ok_b = np.abs(react_b) <= mus[:, 1] * n2
         pick_a = ok_a & (~ok_b | (k2 <= k1))
@@ -309,17 +381,23 @@ class GaitModel:
         both = ~(pick_a | pick_b)
         if np.any(both):
             d1 = d1.copy()
-            d1[both] = self._both_slide(ds[both], fx[both], k1[both], k2[both], kb[both], cv)
+            d1[both] = self._both_slide(
+                ds[both], fx[both], k1[both], k2[both], kb[both], cv1, cv2
+            )
         return d1, d1 + ds
 
     @staticmethod
-    def _both_slide(ds: Array, fx: Array, k1: Array, k2: Array, kb: Array, cv: float) -> Array:
-        """Root of h(d) = fx - k1 s(d) - k2 s(d+ds) - kb s(d+ds/2) - cv (2d+ds), s = sign.
+    def _both_slide(
+        ds: Array, fx: Array, k1: Array, k2: Array, kb: Array, cv1: float, cv2: float
+    ) -> Array:
+        """Root of h(d) = fx - k1 s(d) - k2 s(d+ds) - kb s(d+ds/2) - cv1 d - cv2 (d+ds),
+        s = sign.
 
         h falls monotonically with jumps at the breakpoints 0, -ds, -ds/2: the root is either
         inside a piece (linear there) or at a breakpoint that h jumps across.
         """
         bps = np.sort(np.stack([np.zeros_like(ds), -ds, -0.5 * ds], axis=1), axis=1)
+        cvs = cv1 + cv2
 
         def h(d: Array, eps: float) -> Array:
             e = d + eps
@@ -328,7 +406,8 @@ class GaitModel:
                 - k1 * np.sign(e)
                 - k2 * np.sign(e + ds)
                 - kb * np.sign(e + 0.5 * ds)
-                - cv * (2 * d + ds)
+                - cv1 * d
+                - cv2 * (d + ds)
             )
 
         out = np.full_like(ds, np.nan)
@@ -340,7 +419,7 @@ class GaitModel:
             rep = np.where(np.isfinite(hi), 0.5 * (rep + hi), lo + 1.0)
             rep = np.where(np.isfinite(lo) | np.isfinite(hi), rep, 0.0)
             s_sum = k1 * np.sign(rep) + k2 * np.sign(rep + ds) + kb * np.sign(rep + 0.5 * ds)
-            d = (fx - s_sum - cv * ds) / (2 * cv)
+            d = (fx - s_sum - cv2 * ds) / cvs
             ok = np.isnan(out) & (d > lo) & (d < hi)
             out = np.where(ok, d, out)
         for j in range(3):
@@ -384,6 +463,10 @@ class GaitModel:
         mus, muk = fr.mu_static * scat, fr.mu_kinetic * scat
         geo = self.geo
         iters = p.newton_iters
+        # pitch inertia of a foot about its floor contact; the body's losses damp the pitch
+        # velocity carried into the next step (implicit Euler on th'' = -dU/dth / I)
+        i_dt2 = p.foot.pitch_inertia_kg_m2 / dt**2
+        damp = 1.0 / (1.0 + p.foot.pitch_damping_n_m_s / (p.foot.pitch_inertia_kg_m2 / dt))
 
         outs = {k: np.full((n, steps), np.nan) for k in ("x", "t1", "t2", "x1", "x2", "n1", "n2")}
 
@@ -403,18 +486,20 @@ class GaitModel:
         a1 = x - 0.5 * geo.shape(th[:, 0], th[:, 1]).dx - geo.anchor_offset(th[:, 0])
         s_prev = geo.anchor_separation(th[:, 0], th[:, 1])
         a2 = a1 + s_prev
+        v1, v2 = np.zeros(n), np.zeros(n)
         last = steps
         for k in range(steps):
             if k > 0:
                 m_a, r_a = actuator(k)
-                guess = th + np.clip(th - th_prev, -_MAX_STEP_RAD, _MAX_STEP_RAD)
+                pred = th + (th - th_prev) * damp
                 th_prev = th
-                th = self._newton(guess, x, m_a, r_a, moment_n_m[:, k], iters)
+                th = self._newton(pred, x, m_a, r_a, moment_n_m[:, k], iters, (pred, i_dt2))
             t1, t2 = th[:, 0], th[:, 1]
             sh = geo.shape(t1, t2)
             s_new = sh.dx + geo.anchor_offset(t1) - geo.anchor_offset(t2)
             n1, n2, nb, fx = self.normal_forces(th, x, m_a, r_a, sh)
-            d1, d2 = self._slide(s_new - s_prev, fx, n1, n2, nb, mus, muk, dt)
+            d1, d2 = self._slide(s_new - s_prev, fx, n1, n2, nb, mus, muk, dt, v1, v2)
+            v1, v2 = d1 / dt, d2 / dt
             a1 += d1
             a2 += d2
             s_prev = s_new

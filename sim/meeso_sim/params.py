@@ -39,15 +39,31 @@ class FootParams:
     # The silicone wrap rounds the foot's bottom edge: it rolls on an arc of this radius in
     # side view (t/2 = fully rounded). A sharp-edged base (0) would make the feet stick flat
     # until a threshold torque, a kink the reduced model handles badly [A].
-    base_radius_m: float = 1.5875e-3
+    base_radius_m: float = 0.4e-3
     br_t: float = 1.45  # [S] N52 remanence tables, 1.42-1.48 T
     density_kg_m3: float = 7500.0  # [S] NdFeB
     silicone_mass_kg: float = 0.0  # [A] the silicone wrap's buoyant weight is neglected
     buoyancy: bool = True  # [P §1] the rig is submerged in water
 
+    # Damping of a foot's pitch (water, the strip's internal losses), N·m per rad/s [A]:
+    # about critical for the pitch mode (I·omega with omega ~ 80 rad/s).
+    pitch_damping_n_m_s: float = 1e-5
+
     @property
     def radius_m(self) -> float:
         return self.od_m / 2.0
+
+    @property
+    def mass_kg(self) -> float:
+        return self.density_kg_m3 * math.pi / 4.0 * (self.od_m**2 - self.id_m**2) * self.thickness_m
+
+    @property
+    def pitch_inertia_kg_m2(self) -> float:
+        """[C] A ring's inertia about a diameter, m(3(Ro² + Ri²) + t²)/12, plus m·R² to carry
+        it about its floor contact (the foot pitches about that point)."""
+        ro, ri, t = self.od_m / 2, self.id_m / 2, self.thickness_m
+        m = self.mass_kg
+        return m * (3 * (ro**2 + ri**2) + t**2) / 12.0 + m * ro**2
 
     @property
     def moment_am2(self) -> float:  # [C] 0.348 A·m² at 1.45 T
@@ -67,12 +83,10 @@ class BodyParams:
 
     length_m: float = 25e-3  # [A] facts §8 default L_b
     ei_n_m2: float = 2.0e-6  # [CAL] bending stiffness; must exceed the gravity fold limit (§sim)
-    # Height of the strip's clamped ends above the trough floor when the feet stand flat. The
-    # clamps hold the strip low on the feet, so a sag (U shape) soon touches the floor [A][CAL].
-    attach_height_m: float = 1.6e-3
-    # How far each foot's rigid clamp reaches along its axis from the foot centre toward the
-    # other foot; the strip's free length L_b runs between the clamp ends [A].
-    clamp_reach_m: float = 5.0e-3
+    # Side-view shape of the strip between the clamps for given end slopes: "sine" (half-
+    # and full-sine, the shapes of a strip compressed beyond its Euler load, as the feet's
+    # repulsion does) or "cubic" (no axial load; an arc for symmetric slopes) [A][CAL]
+    strip_shape: str = "sine"
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
     m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
@@ -101,10 +115,12 @@ class FrictionParams:
     mu_static: float = 0.4  # [A]
     mu_kinetic: float = 0.3  # [A]
     scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
-    # Lumped drag on a sliding foot (water, tether, silicone on the trough), N per m/s [CAL].
-    # Far above Stokes drag (~1e-4): it is the model's only rate-dependent loss and sets how
-    # much of each stroke is lost when neither foot can anchor.
-    viscous_n_s_m: float = 0.5
+    # Linear drag on a sliding foot in every medium, N per m/s [A]: small (a foot's Stokes
+    # drag in water is ~1e-4); it makes the split unique when both feet slide.
+    viscous_n_s_m: float = 1e-4
+    # Water's drag on a sliding foot in the rig medium [C]: Stokes 6·pi·mu·R for a sphere of
+    # the foot's radius (water, 0.9 mPa·s).
+    water_drag_n_s_m: float = 6 * math.pi * 0.0009 * 6.35e-3
 
 
 @dataclass(frozen=True)
