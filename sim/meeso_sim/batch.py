@@ -65,6 +65,17 @@ def control_trace(
     return run_firmware(law, t_ticks, field_fn, seeds, params)
 
 
+def model_grid(t_ticks: Array, tick_s: float, dt_s: float) -> tuple[Array, npt.NDArray[np.intp]]:
+    """The model's time grid over the run and, per model step, the control tick in effect
+    (every stride-th tick when dt is a multiple of the tick; repeated ticks when finer)."""
+    if dt_s >= tick_s:
+        idx = np.arange(0, len(t_ticks), max(round(dt_s / tick_s), 1))
+        return t_ticks[idx], idx
+    t = np.arange(round(len(t_ticks) * tick_s / dt_s), dtype=np.float64) * dt_s
+    idx = np.minimum(np.floor(t / tick_s + 1e-9).astype(np.intp), len(t_ticks) - 1)
+    return t, idx
+
+
 def _model(params: SimParams, model: str, medium: str | None) -> GaitModel:
     """The reduced model, or the 3D one (imported only when asked: it loads MuJoCo)."""
     if model == "3d":
@@ -105,16 +116,15 @@ def run_batch(
 
     tick = params.tick_s
     dt_model = params.model3d.dt_s if model == "3d" else params.dt_gait_s
-    stride = max(round(dt_model / tick), 1)
     t_ticks = np.arange(round(duration_s / tick), dtype=np.float64) * tick
-    t_gait = t_ticks[::stride]
+    t_gait, at_tick = model_grid(t_ticks, tick, dt_model)
     chain = ActuatorChain(params.stage, params.ipmc, params.body, tick)
 
     bar = Progress(f"{label}: control", len(laws), enabled=progress)
     moments, traces = [], []
     for i, law in enumerate(laws):
         tr = control_trace(law, controller, t_ticks, sched, base.phase_rad, params, seeds)
-        moments.append(chain.moment_n_m(tr.v_act_v)[:, ::stride])
+        moments.append(chain.moment_n_m(tr.v_act_v)[:, at_tick])
         if keep_traces:
             traces.append(tr)
         bar.update(i + 1)

@@ -103,8 +103,13 @@ def sweep(
     params: SimParams = DEFAULT,
     seed: int = 1,
     duration_s: float = 60.0,
+    model: str = "reduced",
+    medium: str | None = None,
 ) -> dict[str, Any]:
-    """Run a sweep, write out_dir/results.json and Fig. 4-style PNGs; return the results."""
+    """Run a sweep, write out_dir/results.json and Fig. 4-style PNGs; return the results.
+
+    model "3d" runs the MuJoCo model in `medium` ("paper" or "rig"); results.json then also
+    names the model and medium (the other keys are the same for both models)."""
     specs = scenarios_for(scheme, values_v, phases_deg)
     res = run_batch(
         [s.law() for s in specs],
@@ -115,6 +120,8 @@ def sweep(
         duration_s=duration_s,
         progress=progress,
         label=f"sweep {scheme}",
+        model=model,
+        medium=medium,
     )
     g = res.gait
     rows = [_summary(s, g.t_s, g.x_mm[sl]) for s, sl in zip(specs, res.slices, strict=True)]
@@ -124,6 +131,9 @@ def sweep(
         "duration_s": float(g.t_s[-1]),
         "scenarios": rows,
     }
+    if model != "reduced":
+        out["model"] = model
+        out["medium"] = medium or params.model3d.medium
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
     (out_dir / "results.json").write_text(json.dumps(out, indent=2))
@@ -210,6 +220,8 @@ def table1(
     params: SimParams = DEFAULT,
     seed: int = 1,
     duration_s: float = 60.0,
+    model: str = "reduced",
+    medium: str | None = None,
 ) -> Table1:
     """No Act. / DC +3 V / SQW (DELAY law, k = 250) with the firmware in the loop."""
     specs = [s for _, s in TABLE1_METHODS]
@@ -222,6 +234,8 @@ def table1(
         duration_s=duration_s,
         progress=progress,
         label="table1",
+        model=model,
+        medium=medium,
     )
     g = res.gait
     times: dict[str, dict[str, list[float | None]]] = {}
@@ -233,6 +247,8 @@ def table1(
             for d in DISTANCES_MM
         }
     tab = Table1(trials=trials, times_s=times, controller=controller)
+    if model != "reduced":
+        tab.notes.append(f"3D MuJoCo model, medium {medium or params.model3d.medium}")
     tab.notes.append(
         "times from crossing x = 0; model calibrated to the constant-voltage results (Fig. 4a) "
         "and the 2 mm/turn step, never to the square-law outcomes (docs/simulation.md)"

@@ -47,6 +47,9 @@ class Gait3dResult:
     x_front_mm: Array
     z_rear_mm: Array
     z_front_mm: Array
+    qpos: Array | None = None  # (n, frames, nq) every qpos_every_s, if asked (for rendering)
+    qvel: Array | None = None  # (n, frames, nv) with qpos
+    qpos_t_s: Array | None = None
 
 
 def load_model(p: SimParams = DEFAULT, **kw: object) -> object:
@@ -58,6 +61,26 @@ def load_model(p: SimParams = DEFAULT, **kw: object) -> object:
 def threads() -> int:
     env = os.environ.get("MEESO_SIM_THREADS")
     return int(env) if env else max(os.cpu_count() or 1, 1)
+
+
+def feet_dipoles(
+    xpos: Array, xmat: Array, b_rear: int, b_front: int, rear_moment_am2: float
+) -> tuple[Array, Array]:
+    """Foot centres (n, 2, 3) and dipoles (n, 2, 3), rear first: each along its body's x axis
+    (the ring's axis), the front one of opposite polarity."""
+    pos = np.stack([xpos[:, b_rear], xpos[:, b_front]], axis=1)
+    axes = np.stack([xmat[:, b_rear, 0::3], xmat[:, b_front, 0::3]], axis=1)  # column 0
+    return pos, axes * np.array([rear_moment_am2, -rear_moment_am2])[None, :, None]
+
+
+def foot_loads(pos: Array, m_feet: Array, m_a: Array, r_a: Array) -> tuple[Array, Array]:
+    """Force (Eq. 2) and torque about its centre (Eq. 3) on each foot, (n, 2, 3) each, from
+    the actuator dipole m_a at r_a (n, 3) and from the other foot."""
+    m_a, r_a = m_a[:, None, :], r_a[:, None, :]
+    other_m, other_p = m_feet[:, ::-1], pos[:, ::-1]
+    force = dipole_force(m_a, r_a, m_feet, pos) + dipole_force(other_m, other_p, m_feet, pos)
+    field = dipole_field(m_a, r_a, pos) + dipole_field(other_m, other_p, pos)
+    return force, np.cross(m_feet, field)
 
 
 class Mujoco3dModel:
@@ -81,6 +104,7 @@ class Mujoco3dModel:
         on_step: Callable[[int], None] | None = None,
         friction_scatter: Array | None = None,
         actuator_on: bool = True,
+        qpos_every_s: float | None = None,
     ) -> Gait3dResult:
         import mujoco
         from mujoco.batch import Batch
@@ -128,22 +152,14 @@ class Mujoco3dModel:
         jit_a, jit_p = trials.jitter_angle_rad, trials.jitter_pos_m
 
         def apply_loads(k: int) -> None:
-            pos = np.stack([xpos[:, b_r], xpos[:, b_f]], axis=1)  # (n, 2, 3)
-            ax = np.stack([xmat[:, b_r, 0::3], xmat[:, b_f, 0::3]], axis=1)  # body x axes
-            m_feet = ax * np.array([pol, -pol])[None, :, None]
+            pos, m_feet = feet_dipoles(xpos, xmat, b_r, b_f, pol)
             ang = magnet_angle_rad[:, k]
             r_a = trials.position_m
             if jit_a > 0:
                 ang = ang + rng.normal(0.0, jit_a, n)
                 r_a = r_a + rng.normal(0.0, jit_p, (n, 3))
-            m_a = (m_act * dipole_direction(ang, trials.tilt_rad))[:, None, :]
-            r_a = np.asarray(r_a)[:, None, :]
-            other_m, other_p = m_feet[:, ::-1], pos[:, ::-1]
-            force = dipole_force(m_a, r_a, m_feet, pos) + dipole_force(
-                other_m, other_p, m_feet, pos
-            )
-            field = dipole_field(m_a, r_a, pos) + dipole_field(other_m, other_p, pos)
-            torque = np.cross(m_feet, field)
+            m_a = m_act * dipole_direction(ang, trials.tilt_rad)
+            force, torque = foot_loads(pos, m_feet, m_a, np.asarray(r_a))
             xfrc[:, b_r, :3] = force[:, 0]
             xfrc[:, b_r, 3:] = torque[:, 0]
             xfrc[:, b_f, :3] = force[:, 1]
@@ -164,7 +180,15 @@ class Mujoco3dModel:
         }
         last = len(rec)
         j = 0
+        q_every = max(round(qpos_every_s / dt), 1) if qpos_every_s else 0
+        q_rows: list[Array] = []
+        v_rows: list[Array] = []
+        q_t: list[float] = []
         for k in range(steps):
+            if q_every and k % q_every == 0:
+                q_rows.append(qpos.copy())
+                v_rows.append(qvel.copy())
+                q_t.append(float(t_s[k]))
             if k % every == 0:
                 xr, xf = xpos[:, b_r], xpos[:, b_f]
                 cols["xr"][:, j] = xr[:, 0] * 1e3
@@ -199,4 +223,7 @@ class Mujoco3dModel:
             x_front_mm=cols["xf"][:, sl],
             z_rear_mm=cols["zr"][:, sl],
             z_front_mm=cols["zf"][:, sl],
+            qpos=np.stack(q_rows, axis=1) if q_rows else None,
+            qvel=np.stack(v_rows, axis=1) if v_rows else None,
+            qpos_t_s=np.array(q_t) if q_rows else None,
         )

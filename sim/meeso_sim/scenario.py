@@ -9,15 +9,17 @@ from __future__ import annotations
 import copy
 import dataclasses as dc
 import json
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from .actuator_chain import ActuatorChain
-from .batch import control_trace
-from .controllers import MODES, LawSpec
-from .gait import GaitModel
+from .batch import control_trace, model_grid
+from .controllers import MODES, ControlTrace, LawSpec
+from .gait import GaitModel, Geometry
 from .magnet import FrequencySchedule, draw_trials
 from .params import DEFAULT, SimParams
 from .progress import Progress
@@ -27,6 +29,8 @@ DEFAULTS: dict[str, Any] = {
     "duration_s": 10.0,
     "seed": 1,
     "controller": "firmware",
+    "model": "reduced",
+    "medium": "paper",
     "magnet": {"frequency_hz": [[0.0, 1.0]], "angle_noise_deg": 2.0, "position_noise_mm": 2.0},
     "robot": {"start_x_mm": -2.0},
     "firmware": {
@@ -39,7 +43,24 @@ DEFAULTS: dict[str, Any] = {
         "delay_samples": 250,
     },
 }
-COLUMNS = ("t_s", "magnet_angle_rad", "bx_ut", "by_ut", "bz_ut", "v_cmd_v", "v_act_v", "robot_x_mm")
+COLUMNS = (
+    "t_s",
+    "magnet_angle_rad",
+    "bx_ut",
+    "by_ut",
+    "bz_ut",
+    "v_cmd_v",
+    "v_act_v",
+    "robot_x_mm",
+    "rear_x_mm",
+    "front_x_mm",
+    "rear_pitch_rad",
+    "front_pitch_rad",
+)
+
+
+Array = npt.NDArray[np.float64]
+FEET_FMT = ("%.4f", "%.4f", "%.5f", "%.5f")
 
 
 class ScenarioError(ValueError):
@@ -78,6 +99,10 @@ def load(scenario: dict[str, Any] | Path | str) -> dict[str, Any]:
     mode = out["firmware"]["mode"]
     if mode not in MODES:
         raise ScenarioError(f"firmware.mode {mode!r}: use one of {', '.join(MODES)}")
+    if out["model"] not in ("reduced", "3d"):
+        raise ScenarioError(f"model {out['model']!r}: use 'reduced' or '3d'")
+    if out["medium"] not in ("paper", "rig"):
+        raise ScenarioError(f"medium {out['medium']!r}: use 'paper' or 'rig' (3d model)")
     if float(out["duration_s"]) <= 0:
         raise ScenarioError("duration_s must be > 0")
     return out
@@ -97,10 +122,32 @@ def law_of(sc: dict[str, Any]) -> LawSpec:
     )
 
 
-def run_scenario(
-    scenario: dict[str, Any] | Path, out_dir: Path, progress: bool, params: SimParams = DEFAULT
-) -> Path:
+@dataclass(frozen=True)
+class ScenarioRun:
+    scenario: dict[str, Any]
+    params: SimParams
+    t_ticks: Array
+    angle_ticks: Array
+    trace: ControlTrace
+    gait: Any  # gait.GaitResult or mujoco_sim.Gait3dResult
+
+
+def simulate(
+    scenario: dict[str, Any] | Path,
+    progress: bool,
+    params: SimParams = DEFAULT,
+    *,
+    model: str | None = None,
+    medium: str | None = None,
+    qpos_every_s: float | None = None,
+) -> ScenarioRun:
+    """One trial of a scenario; model/medium override the scenario's keys."""
     sc = load(scenario)
+    if model is not None:
+        sc["model"] = model
+    if medium is not None:
+        sc["medium"] = medium
+    sc = load(sc)
     mag = sc["magnet"]
     p = dc.replace(
         params,
@@ -118,26 +165,66 @@ def run_scenario(
     trace = control_trace(
         law_of(sc), str(sc["controller"]), t_ticks, sched, trials.phase_rad, p, [seed]
     )
-    stride = max(round(p.dt_gait_s / p.tick_s), 1)
-    t_gait = t_ticks[::stride]
+    is_3d = sc["model"] == "3d"
+    dt_model = p.model3d.dt_s if is_3d else p.dt_gait_s
+    t_gait, at_tick = model_grid(t_ticks, p.tick_s, dt_model)
     chain = ActuatorChain(p.stage, p.ipmc, p.body, p.tick_s)
-    moment = chain.moment_n_m(trace.v_act_v)[:, ::stride]
+    moment = chain.moment_n_m(trace.v_act_v)[:, at_tick]
     angle_ticks = sched.angle_rad(t_ticks) + trials.phase_rad[0]
     bar = Progress("bench run", len(t_gait), enabled=progress)
-    gait = GaitModel(p).run(
-        t_gait,
-        angle_ticks[None, ::stride],
-        moment,
-        trials,
-        np.array([float(sc["robot"]["start_x_mm"]) * 1e-3]),
-        rng,
-        on_step=bar.update,
-    )
+    start = np.array([float(sc["robot"]["start_x_mm"]) * 1e-3])
+    angle_gait = sched.angle_rad(t_gait) + trials.phase_rad[0]
+    args = (t_gait, angle_gait[None, :], moment, trials, start, rng)
+    if is_3d:
+        from .mujoco_sim import Mujoco3dModel
+
+        gait: Any = Mujoco3dModel(p, medium=sc["medium"]).run(
+            *args, on_step=bar.update, qpos_every_s=qpos_every_s
+        )
+    else:
+        gait = GaitModel(p).run(*args, on_step=bar.update)
     bar.close()
-    field = SensorGeometry(p.sensor, p.actuator.moment_am2).field_ut(angle_ticks)
-    x_ticks = np.interp(t_ticks, gait.t_s, gait.x_mm[0])
+    return ScenarioRun(sc, p, t_ticks, angle_ticks, trace, gait)
+
+
+def _feet(run: ScenarioRun) -> tuple[Array, Array, Array, Array]:
+    """(rear x, front x, rear pitch, front pitch) on the gait's time grid; pitch = elevation
+    of the foot's axis (the reduced model's feet pitch +alpha and -alpha)."""
+    g = run.gait
+    if hasattr(g, "pitch_rear_rad"):
+        return g.x_rear_mm[0], g.x_front_mm[0], g.pitch_rear_rad[0], g.pitch_front_rad[0]
+    a = g.alpha_rad[0]
+    half_mm = 0.5e3 * Geometry(run.params).chord(a)
+    return g.x_mm[0] - half_mm, g.x_mm[0] + half_mm, a, -a
+
+
+def run_scenario(
+    scenario: dict[str, Any] | Path,
+    out_dir: Path,
+    progress: bool,
+    params: SimParams = DEFAULT,
+    *,
+    model: str | None = None,
+    medium: str | None = None,
+) -> Path:
+    run = simulate(scenario, progress, params, model=model, medium=medium)
+    sc, p, t_ticks, gait = run.scenario, run.params, run.t_ticks, run.gait
+    field = SensorGeometry(p.sensor, p.actuator.moment_am2).field_ut(run.angle_ticks)
+
+    def on_ticks(y: Array) -> Array:
+        return np.interp(t_ticks, gait.t_s, y)
+
+    feet = [on_ticks(y) for y in _feet(run)]
     table = np.column_stack(
-        [t_ticks, angle_ticks, field, trace.v_cmd_v[0], trace.v_act_v[0], x_ticks]
+        [
+            t_ticks,
+            run.angle_ticks,
+            field,
+            run.trace.v_cmd_v[0],
+            run.trace.v_act_v[0],
+            on_ticks(gait.x_mm[0]),
+            *feet,
+        ]
     )
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -148,7 +235,7 @@ def run_scenario(
         delimiter=",",
         header=",".join(COLUMNS),
         comments="",
-        fmt=["%.3f", "%.6f", "%.2f", "%.2f", "%.2f", "%.4f", "%.4f", "%.4f"],
+        fmt=[*("%.3f", "%.6f", "%.2f", "%.2f", "%.2f", "%.4f", "%.4f", "%.4f"), *FEET_FMT],
     )
     (out_dir / "scenario.json").write_text(json.dumps(sc, indent=2))
     return path

@@ -1,4 +1,4 @@
-"""`bench` (the real-time virtual bench), `bench run`, `sim sweep`, `sim table1`, `flash`.
+"""`bench` (the real-time virtual bench), `bench run`, `sim sweep|table1|render`, `flash`.
 
 The simulator (meeso_sim) is imported only when one of its commands runs, so
 the rest of the CLI works without it.
@@ -65,7 +65,9 @@ def cmd_bench_run(args: argparse.Namespace) -> int:
     if not scenario.is_file():
         raise UsageError(f"scenario file {scenario} does not exist")
     mod = _sim("scenario")
-    trace = mod.run_scenario(scenario, Path(args.out), progress=not args.quiet)
+    trace = mod.run_scenario(
+        scenario, Path(args.out), progress=not args.quiet, **_model_kw(args, None)
+    )
     emit(args, {"trace": str(trace)}, f"wrote {trace}")
     return EXIT_OK
 
@@ -87,6 +89,7 @@ def cmd_sim_sweep(args: argparse.Namespace) -> int:
         controller=args.controller,
         out_dir=Path(args.out),
         progress=not args.quiet,
+        **_model_kw(args),
     )
     lines = [f"wrote {Path(args.out) / 'results.json'}"]
     for sc in result.get("scenarios", []):
@@ -102,7 +105,12 @@ def cmd_sim_sweep(args: argparse.Namespace) -> int:
 
 def cmd_sim_table1(args: argparse.Namespace) -> int:
     mod = _sim("experiments")
-    table = mod.table1(trials=args.trials, out_dir=Path(args.out), progress=not args.quiet)
+    table = mod.table1(
+        trials=args.trials,
+        out_dir=Path(args.out),
+        progress=not args.quiet,
+        **_model_kw(args),
+    )
     text = table.format()
     if args.json:
         data = table.as_dict() if hasattr(table, "as_dict") else {"table": text}
@@ -110,6 +118,47 @@ def cmd_sim_table1(args: argparse.Namespace) -> int:
     else:
         print(text)
     return EXIT_OK
+
+
+def cmd_sim_render(args: argparse.Namespace) -> int:
+    scenario = Path(args.scenario)
+    if not scenario.is_file():
+        raise UsageError(f"scenario file {scenario} does not exist")
+    if args.model != "3d":
+        raise UsageError("render draws the 3D model: give --model 3d")
+    mod = _sim("render")
+    paths = mod.render_scenario(scenario, Path(args.out), medium=args.medium)
+    emit(
+        args, {k: str(v) for k, v in paths.items()}, "\n".join(f"wrote {v}" for v in paths.values())
+    )
+    return EXIT_OK
+
+
+def _model_kw(args: argparse.Namespace, default: str | None = "reduced") -> dict[str, str]:
+    """--model/--medium for the simulator, only when they change something (the reduced
+    model is the default; a scenario's own "model" key holds unless --model is given)."""
+    kw = {}
+    if args.model is not None and args.model != default:
+        kw["model"] = args.model
+    if args.medium is not None:
+        kw["medium"] = args.medium
+    return kw
+
+
+def _model_args(p: argparse.ArgumentParser, default: str | None = "reduced") -> None:
+    p.add_argument(
+        "--model",
+        choices=("reduced", "3d"),
+        default=default,
+        help="reduced (planar, quasi-static; the default) or 3d (MuJoCo, docs/simulation.md)",
+    )
+    p.add_argument(
+        "--medium",
+        choices=("paper", "rig"),
+        default=None,
+        help="3d only: paper (the paper's model: no viscous water, no tether; default) or rig "
+        "(water drag and the tether, as in the experiment)",
+    )
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
@@ -173,10 +222,11 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     )
     r.add_argument("scenario", metavar="SCENARIO.json")
     r.add_argument("--out", required=True, metavar="DIR")
+    _model_args(r, default=None)
     r.set_defaults(func=cmd_bench_run)
 
-    s = sub.add_parser("sim", help="simulator experiments (sweep, table1)")
-    ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1}")
+    s = sub.add_parser("sim", help="simulator experiments (sweep, table1, render)")
+    ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1,render}")
     w = ssub.add_parser(
         "sweep", parents=[common], help="speed vs distance for a law over values/phases (Fig. 4)"
     )
@@ -186,13 +236,24 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     w.add_argument("--trials", type=int, default=30)
     w.add_argument("--controller", choices=("ideal", "firmware"), default="ideal")
     w.add_argument("--out", required=True, metavar="DIR")
+    _model_args(w)
     w.set_defaults(func=cmd_sim_sweep)
     t = ssub.add_parser(
         "table1", parents=[common], help="the paper's Table 1 with the firmware in the loop"
     )
     t.add_argument("--trials", type=int, default=30)
     t.add_argument("--out", required=True, metavar="DIR")
+    _model_args(t)
     t.set_defaults(func=cmd_sim_table1)
+    rd = ssub.add_parser(
+        "render",
+        parents=[common],
+        help="3D model: a still of the robot in the trough and an animation of two gait cycles",
+    )
+    rd.add_argument("scenario", metavar="SCENARIO.json")
+    rd.add_argument("--out", required=True, metavar="DIR")
+    _model_args(rd, default="3d")
+    rd.set_defaults(func=cmd_sim_render)
 
     f = sub.add_parser(
         "flash",
