@@ -15,7 +15,8 @@ JOBS        ?= 2
 
 APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
-                qemu-system-arm clang libclang-rt-14-dev python3-venv git
+                qemu-system-arm clang libclang-rt-14-dev python3-venv git \
+                libegl1 libegl-mesa0 libgl1-mesa-dri libgl1
 
 .PHONY: help setup apt venv native native-san test test-native test-python test-hil fuzz lint \
         target-test target-bench bench demo soak firmware flash clean

@@ -174,6 +174,10 @@ def mjcf(
         '<quality shadowsize="2048"/><map znear="0.001" zfar="10"/>'
         '<headlight ambient="0.35 0.35 0.35" diffuse="0.5 0.5 0.5"/></visual>'
     )
+    lines.append(
+        '  <asset><texture type="skybox" builtin="gradient" rgb1="1 1 1" rgb2="0.75 0.8 0.88" '
+        'width="64" height="64"/></asset>'
+    )
     lines.append("  <default>")
     lines.append(
         f'    <default class="robot"><geom contype="{ROBOT_CONTYPE}" conaffinity="0" '

@@ -1,0 +1,165 @@
+"""`python -m meeso_sim.calibration_scan_3d --out docs/img`: the 3D model's calibration.
+
+Same rule as the reduced model (docs/simulation.md §3): only the constant-voltage results
+(Fig. 4a, medium `paper`: +32 % at +3 V, -57 % at -3 V at x = 0, monotone) and the
+experiment's ~2 mm step per turn with the IPMC off (medium `rig`) may choose a parameter.
+
+- medium paper: the actuator height h (the field strength at the robot) against the +-3 V
+  effects and the 0 V step;
+- medium rig: the tether's lumped drag against the 0 V step (the water drag is MuJoCo's
+  inertia-box model with water's density and viscosity, not a free parameter);
+- the time step: the speed at x = 0 (0 V) at dt, dt/2 and dt/4.
+
+Prints the tables and writes calibration_scan_3d.png.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses as dc
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from .batch import run_batch
+from .controllers import LawSpec
+from .metrics import mean_ci95, speed_at_x0
+from .params import DEFAULT, SimParams
+
+HEIGHTS_M = (0.18, 0.20, 0.22, 0.24, 0.26)
+TETHER_N_S_M = (0.0, 0.05, 0.1, 0.2, 0.4)
+
+
+def _speeds(
+    p: SimParams, volts: tuple[float, ...], trials: int, medium: str, dur: float = 10.0
+) -> list[dict[str, float | int | None]]:
+    laws = [LawSpec("dc", dc_voltage_v=v) for v in volts]
+    res = run_batch(
+        laws, trials, "ideal", params=p, duration_s=dur, stop_x_mm=None, model="3d", medium=medium
+    )
+    return [mean_ci95(speed_at_x0(res.gait.t_s, res.gait.x_mm[s])) for s in res.slices]
+
+
+def scan_height(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
+    rows = []
+    for h in HEIGHTS_M:
+        q = dc.replace(p, actuator=dc.replace(p.actuator, height_m=h))
+        m3, z0, p3 = _speeds(q, (-3.0, 0.0, 3.0), trials, "paper")
+        rows.append(
+            {
+                "height_m": h,
+                "step_mm": z0["mean"],
+                "step_ci95": z0["ci95"],
+                "minus3_pct": 100 * (m3["mean"] / z0["mean"] - 1),  # type: ignore[operator]
+                "plus3_pct": 100 * (p3["mean"] / z0["mean"] - 1),  # type: ignore[operator]
+            }
+        )
+        print(_fmt_h(rows[-1]), flush=True)
+    return rows
+
+
+def scan_tether(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
+    rows = []
+    for c in TETHER_N_S_M:
+        q = dc.replace(p, model3d=dc.replace(p.model3d, tether_drag_n_s_m=c))
+        (z0,) = _speeds(q, (0.0,), trials, "rig")
+        rows.append({"tether_n_s_m": c, "step_mm": z0["mean"], "step_ci95": z0["ci95"]})
+        print(
+            f" tether {c:5.2f} N·s/m | step {z0['mean']:.2f} ± {z0['ci95']:.2f} mm/turn", flush=True
+        )
+    return rows
+
+
+def convergence(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
+    rows = []
+    for div in (1, 2, 4):
+        dt = p.model3d.dt_s / div
+        q = dc.replace(p, model3d=dc.replace(p.model3d, dt_s=dt))
+        c0 = time.process_time()
+        (z0,) = _speeds(q, (0.0,), trials, "paper", dur=6.0)
+        rows.append(
+            {"dt_s": dt, "speed": z0["mean"], "ci95": z0["ci95"], "cpu_s": time.process_time() - c0}
+        )
+        print(
+            f" dt {dt * 1e3:5.2f} ms | speed at x=0 {z0['mean']:.3f} ± {z0['ci95']:.3f} mm/s",
+            flush=True,
+        )
+    return rows
+
+
+def _fmt_h(r: dict[str, Any]) -> str:
+    return (
+        f" h {r['height_m'] * 100:4.0f} cm | step {r['step_mm']:.2f} ± {r['step_ci95']:.2f}"
+        f" mm/turn | -3 V {r['minus3_pct']:+.0f} % | +3 V {r['plus3_pct']:+.0f} %"
+    )
+
+
+def plot(hrows: list[dict[str, Any]], trows: list[dict[str, Any]], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11.0, 3.2), dpi=100)
+    h = [r["height_m"] * 100 for r in hrows]
+    a1.errorbar(h, [r["step_mm"] for r in hrows], [r["step_ci95"] for r in hrows], fmt="o-k")
+    a1.set_xlabel("actuator height h (cm)")
+    a1.set_ylabel("step at x=0, 0 V (mm/turn)")
+    a1.set_title("medium paper", fontsize=9)
+    a2.plot(h, [r["plus3_pct"] for r in hrows], "o-r", label="+3 V")
+    a2.plot(h, [r["minus3_pct"] for r in hrows], "o-b", label="-3 V")
+    a2.axhline(32, color="r", ls="--", lw=0.8, label="paper +32 %")
+    a2.axhline(-57, color="b", ls="--", lw=0.8, label="paper -57 %")
+    a2.axhspan(15, 60, color="r", alpha=0.07)
+    a2.axhspan(-80, -30, color="b", alpha=0.07)
+    a2.set_xlabel("actuator height h (cm)")
+    a2.set_ylabel("speed change at x=0 vs 0 V (%)")
+    a2.set_title("medium paper", fontsize=9)
+    a2.legend(fontsize=7)
+    c = [r["tether_n_s_m"] for r in trows]
+    a3.errorbar(c, [r["step_mm"] for r in trows], [r["step_ci95"] for r in trows], fmt="o-k")
+    a3.axhspan(1, 4, color="g", alpha=0.1, label="issue band 1-4 mm")
+    a3.axhline(2.0, color="g", ls="--", label="rig ~2 mm")
+    a3.set_xlabel("tether drag (N·s/m)")
+    a3.set_ylabel("step at x=0, 0 V (mm/turn)")
+    a3.set_title("medium rig", fontsize=9)
+    a3.legend(fontsize=7)
+    for ax in (a1, a2):
+        ax.axvline(DEFAULT.actuator.height_m * 100, color="0.5", lw=0.8)
+    a3.axvline(DEFAULT.model3d.tether_drag_n_s_m, color="0.5", lw=0.8)
+    for ax in (a1, a2, a3):
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", type=Path, default=Path("."))
+    ap.add_argument("--trials", type=int, default=12)
+    ap.add_argument("--convergence-trials", type=int, default=30)
+    ap.add_argument("--skip", default="", help="comma list of: height,tether,convergence")
+    args = ap.parse_args(argv)
+    skip = set(args.skip.split(","))
+    args.out.mkdir(parents=True, exist_ok=True)
+    out: dict[str, Any] = {}
+    if "convergence" not in skip:
+        print("time-step convergence (medium paper, 0 V):")
+        out["convergence"] = convergence(args.convergence_trials)
+    hrows = trows = []
+    if "height" not in skip:
+        print("actuator height (medium paper):")
+        hrows = out["height"] = scan_height(args.trials)
+    if "tether" not in skip:
+        print("tether drag (medium rig, 0 V):")
+        trows = out["tether"] = scan_tether(args.trials)
+    (args.out / "calibration_scan_3d.json").write_text(json.dumps(out, indent=2))
+    if hrows and trows:
+        plot(hrows, trows, args.out / "calibration_scan_3d.png")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
