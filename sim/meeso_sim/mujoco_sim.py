@@ -26,6 +26,10 @@ from .magnetics import dipole_field, dipole_force
 from .mujoco_model import foot_spacing_m, mjcf
 from .params import DEFAULT, SimParams
 
+# MuJoCo picks its OpenGL back end when it is first imported: headless EGL unless told
+# otherwise, so that a later render in the same process works (render.py).
+os.environ.setdefault("MUJOCO_GL", "egl")
+
 Array = npt.NDArray[np.float64]
 SETTLE_S = 0.3  # the robot settles under the t = 0 loads before the clock starts
 RECORD_EVERY_S = 0.01  # trajectory sampling (the metrics interpolate between samples)

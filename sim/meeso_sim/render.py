@@ -25,13 +25,16 @@ STILL_SIZE = (640, 400)  # width, height
 FRAME_SIZE = (480, 300)
 
 
-def _camera(mujoco: Any, centre_x_m: float) -> Any:
+def _camera(
+    mujoco: Any, centre_x_m: float, azimuth_deg: float = -62.0, elevation_deg: float = -24.0
+) -> Any:
+    """A free camera on the robot's centre; azimuth 90 would look along +y (x to the right)."""
     cam = mujoco.MjvCamera()
     cam.type = mujoco.mjtCamera.mjCAMERA_FREE
     cam.lookat[:] = (centre_x_m, 0.0, 0.005)
-    cam.distance = 0.085
-    cam.azimuth = -62.0
-    cam.elevation = -24.0
+    cam.distance = 0.08
+    cam.azimuth = azimuth_deg
+    cam.elevation = elevation_deg
     return cam
 
 
@@ -107,8 +110,10 @@ def render_scenario(
 
     paths: dict[str, Path] = {}
     w, h = STILL_SIZE
+    # the still: the most bent pose of the shown turns (the gait's deformation is the point)
+    bent = int(show[np.argmax(np.abs(np.interp(t_frames[show], g.t_s, g.alpha_rad[0])))])
     with mujoco.Renderer(model, height=h, width=w) as ren:
-        x = pose(int(show[0]))
+        x = pose(bent)
         ren.update_scene(data, camera=_camera(mujoco, x))
         img = ren.render()
     from PIL import Image
@@ -122,7 +127,7 @@ def render_scenario(
         x_cam = pose(int(show[0]))  # a fixed camera: the robot is seen to walk
         for i in show:
             pose(int(i))
-            ren.update_scene(data, camera=_camera(mujoco, x_cam + 0.004))
+            ren.update_scene(data, camera=_camera(mujoco, x_cam + 0.004, 70.0, -12.0))
             t = float(t_frames[i])
             frames.append(_overlay(ren.render(), t, volts(t), angle(t)))
     paths["animation"] = out_dir / "gait.gif"

@@ -3,9 +3,14 @@
 from __future__ import annotations
 
 import dataclasses as dc
+import os
 
 import pytest
 from meeso_sim.params import DEFAULT, SimParams
+
+# the 3D tests import mujoco directly; its OpenGL back end is fixed at that import and the
+# render test needs the headless one
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 
 @pytest.fixture
