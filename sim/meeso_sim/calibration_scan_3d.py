@@ -27,7 +27,7 @@ from .controllers import LawSpec
 from .metrics import mean_ci95, speed_at_x0
 from .params import DEFAULT, SimParams
 
-HEIGHTS_M = (0.18, 0.20, 0.22, 0.24, 0.26)
+HEIGHTS_M = (0.20, 0.21, 0.22, 0.23, 0.24, 0.26)
 TETHER_N_S_M = (0.0, 0.05, 0.1, 0.2, 0.4)
 
 
@@ -41,18 +41,26 @@ def _speeds(
     return [mean_ci95(speed_at_x0(res.gait.t_s, res.gait.x_mm[s])) for s in res.slices]
 
 
+def _mean(r: dict[str, float | int | None]) -> tuple[float, float, int]:
+    """(mean, ci95, n) with NaN for what could not be computed (e.g. every trial unstable)."""
+    nan = float("nan")
+    m, ci = r["mean"], r["ci95"]
+    return (nan if m is None else float(m), nan if ci is None else float(ci), int(r["n"] or 0))
+
+
 def scan_height(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
     rows = []
     for h in HEIGHTS_M:
         q = dc.replace(p, actuator=dc.replace(p.actuator, height_m=h))
-        m3, z0, p3 = _speeds(q, (-3.0, 0.0, 3.0), trials, "paper")
+        m3, z0, p3 = (_mean(r) for r in _speeds(q, (-3.0, 0.0, 3.0), trials, "paper"))
         rows.append(
             {
                 "height_m": h,
-                "step_mm": z0["mean"],
-                "step_ci95": z0["ci95"],
-                "minus3_pct": 100 * (m3["mean"] / z0["mean"] - 1),  # type: ignore[operator]
-                "plus3_pct": 100 * (p3["mean"] / z0["mean"] - 1),  # type: ignore[operator]
+                "step_mm": z0[0],
+                "step_ci95": z0[1],
+                "trials_used": [m3[2], z0[2], p3[2]],
+                "minus3_pct": 100 * (m3[0] / z0[0] - 1),
+                "plus3_pct": 100 * (p3[0] / z0[0] - 1),
             }
         )
         print(_fmt_h(rows[-1]), flush=True)
@@ -92,6 +100,7 @@ def _fmt_h(r: dict[str, Any]) -> str:
     return (
         f" h {r['height_m'] * 100:4.0f} cm | step {r['step_mm']:.2f} ± {r['step_ci95']:.2f}"
         f" mm/turn | -3 V {r['minus3_pct']:+.0f} % | +3 V {r['plus3_pct']:+.0f} %"
+        f" | trials used {r['trials_used']}"
     )
 
 

@@ -15,6 +15,7 @@ callbacks are not used: mujoco.Batch refuses them, and they would take the GIL e
 from __future__ import annotations
 
 import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -45,6 +46,7 @@ class Gait3dResult:
     n_rear_n: Array  # (n, steps) not computed by the 3D model (NaN)
     n_front_n: Array
     reached_s: Array  # (n,)
+    unstable: npt.NDArray[np.bool_]  # (n,) trials MuJoCo had to reset (their rows are NaN)
     pitch_rear_rad: Array  # (n, steps) elevation of each foot's axis (+ = its +x end up)
     pitch_front_rad: Array
     x_rear_mm: Array  # (n, steps) foot centres
@@ -213,6 +215,17 @@ class Mujoco3dModel:
             batch.step(stage=vel)
         sl = slice(0, last)
         t_rec = np.asarray(t_s)[rec][sl]
+        # MuJoCo resets a simulation whose accelerations blow up (mjWARN_BADQACC): such a
+        # trial's trajectory is not physics any more, so it is dropped (NaN), and said.
+        bad = np.asarray(batch.warning)[:, int(mujoco.mjtWarning.mjWARN_BADQACC), 1] > 0
+        if np.any(bad):
+            print(
+                f"3D model: {int(bad.sum())} of {n} trials went numerically unstable and are "
+                "left out (NaN)",
+                file=sys.stderr,
+            )
+            for c in cols.values():
+                c[bad] = np.nan
         nan = np.full((n, last), np.nan)
         return Gait3dResult(
             t_s=t_rec,
@@ -221,6 +234,7 @@ class Mujoco3dModel:
             n_rear_n=nan,
             n_front_n=nan.copy(),
             reached_s=np.full(n, float(t_rec[-1])),
+            unstable=bad,
             pitch_rear_rad=cols["pr"][:, sl],
             pitch_front_rad=cols["pf"][:, sl],
             x_rear_mm=cols["xr"][:, sl],

@@ -195,13 +195,22 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
 
 # ------------------------------------------------------------ time-step choice --
 def test_halving_the_time_step_changes_the_speed_at_x0_by_less_than_2_percent() -> None:
-    def speed(dt: float) -> float:
+    """The gait is irregular from turn to turn (stick-slip), so this is a statistical check on
+    the sweeps' metric (mean speed over the three turns after x = 0, 30 trials): the change
+    from dt to dt/2 must be below 2 % plus two standard errors of the difference (~1.7 % each
+    here; docs/simulation.md §8 has the 60-trial figures and the further halving)."""
+
+    def speeds(dt: float) -> np.ndarray:
         p = dc.replace(DEFAULT, model3d=dc.replace(DEFAULT.model3d, dt_s=dt))
         res = run_batch(
-            [LawSpec("off")], 6, "ideal", params=p, duration_s=6.0, stop_x_mm=None, model="3d"
+            [LawSpec("off")], 30, "ideal", params=p, duration_s=5.0, stop_x_mm=None, model="3d"
         )
-        return float(np.nanmean(speed_at_x0(res.gait.t_s, res.gait.x_mm)))
+        v = speed_at_x0(res.gait.t_s, res.gait.x_mm)
+        return v[np.isfinite(v)]
 
     dt = DEFAULT.model3d.dt_s
-    coarse, fine = speed(dt), speed(dt / 2)
-    assert abs(coarse / fine - 1.0) < 0.02, (coarse, fine)
+    coarse, fine = speeds(dt), speeds(dt / 2)
+    assert len(coarse) >= 28 and len(fine) >= 28  # (almost) every trial crossed x = 0
+    change = coarse.mean() / fine.mean() - 1.0
+    se = np.hypot(coarse.std(ddof=1) / np.sqrt(len(coarse)), fine.std(ddof=1) / np.sqrt(len(fine)))
+    assert abs(change) < 0.02 + 2 * se / fine.mean(), (coarse.mean(), fine.mean(), se)
