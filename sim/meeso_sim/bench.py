@@ -1,6 +1,8 @@
-"""`python -m meeso_sim.bench` (run by `make bench`): wall time of the full DC sweep
-(-3...+3 V in 1 V steps, 30 trials) with the ideal controller and with the firmware in the
-loop. Figures are printed, not asserted (targets: <= 30 s and <= 3 min on 2 cores).
+"""`python -m meeso_sim.bench` (run by `make bench`): wall and CPU time of the reduced model's
+full DC sweep (-3...+3 V in 1 V steps, 30 trials) with the ideal controller and with the
+firmware in the loop, as `meeso sim sweep` runs it (it stops once every robot is past 62 mm),
+and with the ideal controller over the whole 60 s. Figures are printed, not asserted
+(targets: <= 30 s and <= 3 min on 2 cores; CPU time is the figure on a busy machine).
 
 The 3D model (--models 3d): its real-time factor per core (one thread, simulated trial
 seconds per CPU second) and the full DC sweep (7 x 30 trials x 60 s simulated, no early stop,
@@ -19,10 +21,25 @@ import numpy as np
 from .experiments import sweep
 
 
-def _one(controller: str, trials: int, out: Path) -> tuple[float, dict[str, object]]:
-    t0 = time.perf_counter()
+def _one(controller: str, trials: int, out: Path) -> tuple[float, float, dict[str, object]]:
+    t0, c0 = time.perf_counter(), time.process_time()
     res = sweep("dc", None, None, trials, controller, out / controller, progress=False)
-    return time.perf_counter() - t0, res
+    return time.perf_counter() - t0, time.process_time() - c0, res
+
+
+def bench_reduced_full(trials: int) -> None:
+    """The reduced DC sweep over the whole 60 s (no early stop at 62 mm), ideal controller."""
+    from .batch import run_batch
+    from .controllers import LawSpec
+
+    laws = [LawSpec("dc", dc_voltage_v=float(v)) for v in range(-3, 4)]
+    c0, w0 = time.process_time(), time.perf_counter()
+    run_batch(laws, trials, "ideal", duration_s=60.0, stop_x_mm=None)
+    wall, cpu = time.perf_counter() - w0, time.process_time() - c0
+    print(
+        f"sim bench: reduced DC sweep -3..+3 V x {trials} trials x 60 s (no early stop), ideal: "
+        f"{wall:6.1f} s wall, {cpu:6.1f} s CPU (target <= 30 s on 2 cores)"
+    )
 
 
 def bench_3d(trials: int) -> None:
@@ -66,6 +83,7 @@ def main(argv: list[str] | None = None) -> int:
     models = args.models.split(",")
     if "reduced" in models:
         bench_reduced(args)
+        bench_reduced_full(args.trials)
     if "3d" in models:
         bench_3d(args.trials)
     return 0
@@ -76,7 +94,7 @@ def bench_reduced(args: argparse.Namespace) -> None:
     with tempfile.TemporaryDirectory(prefix="meeso-sim-bench-") as tmp:
         for controller in args.controllers.split(","):
             try:
-                wall, res = _one(controller, args.trials, Path(tmp))
+                wall, cpu, res = _one(controller, args.trials, Path(tmp))
             except RuntimeError as exc:
                 print(f"sim bench: DC sweep, {controller}: skipped ({exc})")
                 continue
@@ -86,8 +104,9 @@ def bench_reduced(args: argparse.Namespace) -> None:
                 f"{r['value_v']:+g} V {r['speed_x0_mm_s']['mean']:.2f}" for r in rows
             )
             print(
-                f"sim bench: DC sweep -3..+3 V x {args.trials} trials, {controller:8s}: "
-                f"{wall:6.1f} s wall (target <= {targets.get(controller, 0):.0f} s); "
+                f"sim bench: reduced DC sweep -3..+3 V x {args.trials} trials, {controller:8s}: "
+                f"{wall:6.1f} s wall, {cpu:6.1f} s CPU "
+                f"(target <= {targets.get(controller, 0):.0f} s); "
                 f"speed at x=0 mm/s: {speeds}"
             )
 

@@ -70,7 +70,6 @@ def _mag_energy(px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Arr
     return -_K * (3.0 * mar * mr - r2 * mma) / (r2 * r2 * np.sqrt(r2))
 
 
-
 def _mag_loads(
     px: Array, pz: Array, mx: Array, mz: Array, m_a: Array, r_a: Array
 ) -> tuple[Array, Array, Array]:
@@ -183,9 +182,8 @@ class Geometry:
         chord = self.lb * np.sin(q) / q
         dx = chord * np.cos(psi) + cl * (c1 + c2) + sz * (s2 - s1)
         lz = self.low_z
-        return Shape(
-            z1, z2, dx, b1, b2, chord, end1_z, end2_z, z1 + cl * s1 + lz * c1, z2 - cl * s2 + lz * c2
-        )
+        low1_z, low2_z = z1 + cl * s1 + lz * c1, z2 - cl * s2 + lz * c2
+        return Shape(z1, z2, dx, b1, b2, chord, end1_z, end2_z, low1_z, low2_z)
 
     def anchor_separation(self, th1: Array, th2: Array) -> Array:
         return self.shape(th1, th2).dx + self.anchor_offset(th1) - self.anchor_offset(th2)
@@ -215,7 +213,7 @@ class GaitModel:
         fr = params.friction
         rig = self.medium == "rig"
         water = fr.water_drag_n_s_m if rig else 0.0
-        tether = params.model3d.tether_drag_n_s_m if rig else 0.0
+        tether = fr.tether_drag_n_s_m if rig else 0.0
         self.drag_rear_n_s_m = fr.viscous_n_s_m + water + tether
         self.drag_front_n_s_m = fr.viscous_n_s_m + water
         # what slides with a foot: the ring, its clamp, half the strip [C]
@@ -341,6 +339,7 @@ class GaitModel:
         n2 = m_rest / span
         n1 = 2 * self.w - f1z - f2z - k * (p1 + p2 + mid) - n2
         return n1 + k * p1, n2 + k * p2, k * mid, f1x + f2x
+
     # --------------------------------------------------------- stick-slip --
     def _slide(
         self,
@@ -381,9 +380,7 @@ class GaitModel:
         both = ~(pick_a | pick_b)
         if np.any(both):
             d1 = d1.copy()
-            d1[both] = self._both_slide(
-                ds[both], fx[both], k1[both], k2[both], kb[both], cv1, cv2
-            )
+            d1[both] = self._both_slide(ds[both], fx[both], k1[both], k2[both], kb[both], cv1, cv2)
         return d1, d1 + ds
 
     @staticmethod

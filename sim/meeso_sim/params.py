@@ -86,7 +86,7 @@ class BodyParams:
     # Side-view shape of the strip between the clamps for given end slopes: "sine" (half-
     # and full-sine, the shapes of a strip compressed beyond its Euler load, as the feet's
     # repulsion does) or "cubic" (no axial load; an arc for symmetric slopes) [A][CAL]
-    strip_shape: str = "sine"
+    strip_shape: str = "arc_sine"
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
     m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
@@ -112,7 +112,7 @@ class ActuatorParams:
 class FrictionParams:
     """Magnet-in-silicone feet on the trough [A]; facts §8 defaults, scatter for foot defects."""
 
-    mu_static: float = 0.4  # [A]
+    mu_static: float = 0.35  # [A]
     mu_kinetic: float = 0.3  # [A]
     scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
     # Linear drag on a sliding foot in every medium, N per m/s [A]: small (a foot's Stokes
@@ -121,6 +121,10 @@ class FrictionParams:
     # Water's drag on a sliding foot in the rig medium [C]: Stokes 6·pi·mu·R for a sphere of
     # the foot's radius (water, 0.9 mPa·s).
     water_drag_n_s_m: float = 6 * math.pi * 0.0009 * 6.35e-3
+    # The reduced model's lumped drag of the tether on the rear foot in the rig medium,
+    # N per m/s [CAL]: chosen for the experiment's ~2 mm step per turn with the IPMC off
+    # (docs/simulation.md §3); the 3D model has its own (model3d.tether_drag_n_s_m).
+    tether_drag_n_s_m: float = 0.35
 
 
 @dataclass(frozen=True)

@@ -19,7 +19,7 @@ import numpy.typing as npt
 from .actuator_chain import ActuatorChain
 from .batch import control_trace, model_grid
 from .controllers import MODES, ControlTrace, LawSpec
-from .gait import GaitModel, Geometry
+from .gait import GaitModel
 from .magnet import FrequencySchedule, draw_trials
 from .params import DEFAULT, SimParams
 from .progress import Progress
@@ -182,20 +182,16 @@ def simulate(
             *args, on_step=bar.update, qpos_every_s=qpos_every_s
         )
     else:
-        gait = GaitModel(p).run(*args, on_step=bar.update)
+        gait = GaitModel(p, medium=sc["medium"]).run(*args, on_step=bar.update)
     bar.close()
     return ScenarioRun(sc, p, t_ticks, angle_ticks, trace, gait)
 
 
 def _feet(run: ScenarioRun) -> tuple[Array, Array, Array, Array]:
     """(rear x, front x, rear pitch, front pitch) on the gait's time grid; pitch = elevation
-    of the foot's axis (the reduced model's feet pitch +alpha and -alpha)."""
+    of the foot's axis (both models report it)."""
     g = run.gait
-    if hasattr(g, "pitch_rear_rad"):
-        return g.x_rear_mm[0], g.x_front_mm[0], g.pitch_rear_rad[0], g.pitch_front_rad[0]
-    a = g.alpha_rad[0]
-    half_mm = 0.5e3 * Geometry(run.params).chord(a)
-    return g.x_mm[0] - half_mm, g.x_mm[0] + half_mm, a, -a
+    return g.x_rear_mm[0], g.x_front_mm[0], g.pitch_rear_rad[0], g.pitch_front_rad[0]
 
 
 def run_scenario(

@@ -19,6 +19,13 @@ def dc_results(tmp_path_factory: pytest.TempPathFactory) -> dict:
     return res
 
 
+@pytest.fixture(scope="module")
+def rig_step_results(tmp_path_factory: pytest.TempPathFactory) -> dict:
+    """The 2 mm step is the experiment's: medium rig (water and the tether)."""
+    out = tmp_path_factory.mktemp("dc_rig")
+    return sweep("dc", [0.0], None, 12, "ideal", out, progress=False, duration_s=20.0, medium="rig")
+
+
 def _speeds(res: dict) -> dict[float, float]:
     return {r["value_v"]: r["speed_x0_mm_s"]["mean"] for r in res["scenarios"]}
 
@@ -38,8 +45,8 @@ def test_plus_and_minus_3_v_effects_are_in_the_issue_bands(dc_results: dict) -> 
     assert -0.80 <= down <= -0.30, down  # paper -57 %
 
 
-def test_no_actuation_step_is_1_to_4_mm_per_turn(dc_results: dict) -> None:
-    step = _speeds(dc_results)[0.0] * 1.0  # mm/s at 1 Hz = mm per revolution
+def test_no_actuation_step_is_1_to_4_mm_per_turn(rig_step_results: dict) -> None:
+    step = _speeds(rig_step_results)[0.0] * 1.0  # mm/s at 1 Hz = mm per revolution
     assert 1.0 <= step <= 4.0, step
 
 

@@ -1,0 +1,188 @@
+"""`python -m meeso_sim.cross_check --out DIR`: the reduced model against the 3D model.
+
+The same scenarios through both models, trials paired (same seeds, actuator pose errors,
+start positions and foot friction draws): the DC sweep and the sine and square laws at four
+phases (medium paper, Fig. 4 is the paper's simulation), and Table 1's three methods (medium
+rig, the experiment's; ideal controller, the DELAY law on the true sensor signal). Prints a
+markdown table of docs/simulation.md §9 and writes DIR/cross_check.json and
+DIR/cross_check_gait.png (both models' foot pitches and positions over two turns).
+
+The 3D runs are the expensive part: --trials-3d and --duration-3d keep them small on a busy
+machine (the table says what was run).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .batch import run_batch
+from .controllers import LawSpec
+from .metrics import crossing_times, mean_ci95, speed_at_x0
+
+PHASES_DEG = (0.0, 90.0, 180.0, 270.0)
+DC_V = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
+DISTANCES_MM = (20.0, 40.0, 60.0)
+
+
+def paper_laws() -> list[tuple[str, LawSpec]]:
+    laws = [(f"dc {v:+g} V", LawSpec("dc", dc_voltage_v=v)) for v in DC_V]
+    for scheme in ("sine", "square"):
+        laws += [
+            (f"{scheme} φ={p:g}°", LawSpec(scheme, amplitude_v=3.0, phase_deg=p))
+            for p in PHASES_DEG
+        ]
+    return laws
+
+
+TABLE1_LAWS = [
+    ("No Act.", LawSpec("off")),
+    ("DC Act.", LawSpec("dc", dc_voltage_v=3.0)),
+    ("SQW Act.", LawSpec("delay", amplitude_v=3.0, delay_samples=250)),
+]
+
+
+def _run(
+    model: str, laws: list[tuple[str, LawSpec]], trials: int, duration_s: float, medium: str
+) -> tuple[dict[str, Any], Any, list[slice], float]:
+    c0 = time.process_time()
+    res = run_batch(
+        [law for _, law in laws],
+        trials,
+        "ideal",
+        duration_s=duration_s,
+        stop_x_mm=62.0,
+        model=model,
+        medium=medium,
+    )
+    cpu = time.process_time() - c0
+    g = res.gait
+    out: dict[str, Any] = {}
+    for (name, _), sl in zip(laws, res.slices, strict=True):
+        x = g.x_mm[sl]
+        t0 = crossing_times(g.t_s, x, 0.0)
+        out[name] = {
+            "speed_x0_mm_s": mean_ci95(speed_at_x0(g.t_s, x)),
+            "time_to_mm": {
+                f"{d:g}": mean_ci95(crossing_times(g.t_s, x, d) - t0) for d in DISTANCES_MM
+            },
+        }
+    return out, g, res.slices, cpu
+
+
+def _gait_figure(traces: dict[str, Any], path: Path) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(2, 3, figsize=(11.0, 5.2), dpi=100, sharex=True)
+    for col, (label, per_model) in enumerate(traces.items()):
+        for model, (t, pr, pf, xr, xf) in per_model.items():
+            ls = "-" if model == "3d" else "--"
+            a1, a2 = axes[0, col], axes[1, col]
+            a1.plot(t, pr, "r" + ls, lw=1.2, label=f"rear, {model}")
+            a1.plot(t, pf, "b" + ls, lw=1.2, label=f"front, {model}")
+            a2.plot(t, xr - xr[0], "r" + ls, lw=1.2, label=f"rear, {model}")
+            a2.plot(t, xf - xf[0], "b" + ls, lw=1.2, label=f"front, {model}")
+        axes[0, col].set_title(label, fontsize=9)
+        axes[1, col].set_xlabel("magnet turns")
+    axes[0, 0].set_ylabel("foot pitch (rad)")
+    axes[1, 0].set_ylabel("foot travel (mm)")
+    axes[0, 0].legend(fontsize=6, ncol=2)
+    for ax in axes.flat:
+        ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path)
+    plt.close(fig)
+
+
+def _window(g: Any, row: int, t_from: float) -> tuple[np.ndarray, ...]:
+    k = (g.t_s >= t_from) & (g.t_s < t_from + 2.0)
+    return (
+        g.t_s[k],
+        g.pitch_rear_rad[row, k],
+        g.pitch_front_rad[row, k],
+        g.x_rear_mm[row, k],
+        g.x_front_mm[row, k],
+    )
+
+
+def _fmt(st: dict[str, Any], ref: float | None = None) -> str:
+    if st["mean"] is None:
+        return "n/a"
+    txt = f"{st['mean']:.2f}"
+    if ref:
+        txt += f" ({100 * (st['mean'] / ref - 1):+.0f} %)"
+    return txt
+
+
+def _t(st: dict[str, Any]) -> str:
+    return "not reached" if st["mean"] is None else f"{st['mean']:.1f} s"
+
+
+def table(res: dict[str, dict[str, Any]], meta: dict[str, Any]) -> str:
+    red, d3 = res["reduced"], res["3d"]
+    lines = [
+        f"reduced: {meta['reduced']}; 3D: {meta['3d']}",
+        "",
+        "| scenario (medium paper) | reduced mm/s (vs 0 V) | 3D mm/s (vs 0 V) |",
+        "|---|---|---|",
+    ]
+    r0 = red["paper"]["dc +0 V"]["speed_x0_mm_s"]["mean"]
+    d0 = d3["paper"]["dc +0 V"]["speed_x0_mm_s"]["mean"]
+    for name, _ in paper_laws():
+        a = _fmt(red["paper"][name]["speed_x0_mm_s"], None if name == "dc +0 V" else r0)
+        b = _fmt(d3["paper"][name]["speed_x0_mm_s"], None if name == "dc +0 V" else d0)
+        lines.append(f"| {name} | {a} | {b} |")
+    lines += [
+        "",
+        "| Table 1 (medium rig), time to | reduced No / DC / SQW | 3D No / DC / SQW |",
+        "|---|---|---|",
+    ]
+    for d in DISTANCES_MM:
+        key = f"{d:g}"
+        a = " / ".join(_t(red["rig"][m]["time_to_mm"][key]) for m, _ in TABLE1_LAWS)
+        b = " / ".join(_t(d3["rig"][m]["time_to_mm"][key]) for m, _ in TABLE1_LAWS)
+        lines.append(f"| {key} mm | {a} | {b} |")
+    a = _fmt(red["rig"]["No Act."]["speed_x0_mm_s"])
+    b = _fmt(d3["rig"]["No Act."]["speed_x0_mm_s"])
+    lines.append(f"| step at x = 0, IPMC off (mm/turn) | {a} | {b} |")
+    return "\n".join(lines)
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--trials", type=int, default=30, help="reduced model trials")
+    ap.add_argument("--trials-3d", type=int, default=30)
+    ap.add_argument("--duration-3d", type=float, default=60.0)
+    args = ap.parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    res: dict[str, dict[str, Any]] = {}
+    meta: dict[str, str] = {}
+    traces: dict[str, dict[str, Any]] = {"dc -3 V": {}, "dc +0 V": {}, "dc +3 V": {}}
+    runs = {"reduced": (args.trials, 60.0), "3d": (args.trials_3d, args.duration_3d)}
+    for model, (n, dur) in runs.items():
+        paper, g, slices, cpu_p = _run(model, paper_laws(), n, dur, "paper")
+        names = [name for name, _ in paper_laws()]
+        for label in traces:
+            row = slices[names.index(label)].start
+            traces[label][model] = _window(g, row, 3.0)
+        rig, _, _, cpu_r = _run(model, TABLE1_LAWS, n, dur, "rig")
+        res[model] = {"paper": paper, "rig": rig}
+        meta[model] = f"{n} trials x {dur:g} s, {cpu_p + cpu_r:.0f} s CPU"
+        print(f"{model}: done ({meta[model]})", flush=True)
+    (args.out / "cross_check.json").write_text(json.dumps({"meta": meta, "results": res}, indent=2))
+    _gait_figure(traces, args.out / "cross_check_gait.png")
+    print(table(res, meta))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
