@@ -32,11 +32,24 @@ TETHER_N_S_M = (0.0, 0.05, 0.1, 0.2, 0.4)
 
 
 def _speeds(
-    p: SimParams, volts: tuple[float, ...], trials: int, medium: str, dur: float = 10.0
+    p: SimParams,
+    volts: tuple[float, ...],
+    trials: int,
+    medium: str,
+    dur: float = 10.0,
+    seed: int = 1,
 ) -> list[dict[str, float | int | None]]:
     laws = [LawSpec("dc", dc_voltage_v=v) for v in volts]
     res = run_batch(
-        laws, trials, "ideal", params=p, duration_s=dur, stop_x_mm=None, model="3d", medium=medium
+        laws,
+        trials,
+        "ideal",
+        params=p,
+        duration_s=dur,
+        stop_x_mm=None,
+        model="3d",
+        medium=medium,
+        seed=seed,
     )
     return [mean_ci95(speed_at_x0(res.gait.t_s, res.gait.x_mm[s])) for s in res.slices]
 
@@ -79,13 +92,13 @@ def scan_tether(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
     return rows
 
 
-def convergence(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
+def convergence(trials: int, seed: int = 5, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
     rows = []
     for div in (1, 2, 4):
         dt = p.model3d.dt_s / div
         q = dc.replace(p, model3d=dc.replace(p.model3d, dt_s=dt))
         c0 = time.process_time()
-        (z0,) = _speeds(q, (0.0,), trials, "paper", dur=6.0)
+        (z0,) = _speeds(q, (0.0,), trials, "paper", dur=6.0, seed=seed)
         rows.append(
             {"dt_s": dt, "speed": z0["mean"], "ci95": z0["ci95"], "cpu_s": time.process_time() - c0}
         )
@@ -148,7 +161,8 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", type=Path, default=Path("."))
     ap.add_argument("--trials", type=int, default=12)
-    ap.add_argument("--convergence-trials", type=int, default=30)
+    ap.add_argument("--convergence-trials", type=int, default=60)
+    ap.add_argument("--convergence-seed", type=int, default=5)
     ap.add_argument("--skip", default="", help="comma list of: height,tether,convergence")
     args = ap.parse_args(argv)
     skip = set(args.skip.split(","))
@@ -156,7 +170,7 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, Any] = {}
     if "convergence" not in skip:
         print("time-step convergence (medium paper, 0 V):")
-        out["convergence"] = convergence(args.convergence_trials)
+        out["convergence"] = convergence(args.convergence_trials, args.convergence_seed)
     hrows = trows = []
     if "height" not in skip:
         print("actuator height (medium paper):")
