@@ -22,7 +22,7 @@ from .params import DEFAULT, SimParams
 
 FPS = 15
 STILL_SIZE = (640, 400)  # width, height
-FRAME_SIZE = (480, 300)
+FRAME_SIZE = (400, 248)  # multiples of 4 for the MP4 encoder
 
 
 def _camera(
@@ -49,7 +49,7 @@ def _overlay(img: npt.NDArray[np.uint8], t_s: float, volts: float, angle_rad: fl
     dr.text((6, 4), f"t = {t_s:5.2f} s", fill=(0, 0, 0))
     dr.text((6, 18), f"IPMC {volts:+.2f} V", fill=(0, 0, 0))
     # voltage bar, -3..+3 V
-    x0, x1, y = 100, 220, 24
+    x0, x1, y = 96, 196, 24
     dr.rectangle((x0, y - 4, x1, y + 4), outline=(0, 0, 0))
     mid = (x0 + x1) / 2
     xv = mid + (x1 - x0) / 2 * max(min(volts / 3.0, 1.0), -1.0)
@@ -61,7 +61,7 @@ def _overlay(img: npt.NDArray[np.uint8], t_s: float, volts: float, angle_rad: fl
     ex, ez = math.cos(angle_rad), -math.sin(angle_rad)
     dr.line((cx - r * ex, cy + r * ez, cx + r * ex, cy - r * ez), fill=(0, 0, 0), width=2)
     dr.ellipse((cx + r * ex - 3, cy - r * ez - 3, cx + r * ex + 3, cy - r * ez + 3), fill=colour)
-    dr.text((cx - 46, 4), "magnet", fill=(0, 0, 0))
+    dr.text((cx - r - 44, 10), "magnet", fill=(0, 0, 0))
     return im
 
 
@@ -131,7 +131,7 @@ def render_scenario(
             t = float(t_frames[i])
             frames.append(_overlay(ren.render(), t, volts(t), angle(t)))
     paths["animation"] = out_dir / "gait.gif"
-    pal = [fr.quantize(colors=96) for fr in frames]
+    pal = [fr.quantize(colors=64) for fr in frames]
     pal[0].save(
         paths["animation"],
         save_all=True,
