@@ -150,13 +150,13 @@ def _model_args(p: argparse.ArgumentParser, default: str | None = "reduced") -> 
         "--model",
         choices=("reduced", "3d"),
         default=default,
-        help="reduced (planar, quasi-static; the default) or 3d (MuJoCo, docs/simulation.md)",
+        help="reduced (planar, two foot pitches; the default) or 3d (MuJoCo, docs/simulation.md)",
     )
     p.add_argument(
         "--medium",
         choices=("paper", "rig"),
         default=None,
-        help="3d only: paper (the paper's model: no viscous water, no tether; default) or rig "
+        help="paper (the paper's model: no viscous water, no tether; default) or rig "
         "(water drag and the tether, as in the experiment)",
     )
 
