@@ -221,9 +221,10 @@ def table1(
     seed: int = 1,
     duration_s: float = 60.0,
     model: str = "reduced",
-    medium: str | None = None,
+    medium: str | None = "rig",
 ) -> Table1:
-    """No Act. / DC +3 V / SQW (DELAY law, k = 250) with the firmware in the loop."""
+    """No Act. / DC +3 V / SQW (DELAY law, k = 250) with the firmware in the loop; medium rig
+    by default (Table 1 is the experiment's)."""
     specs = [s for _, s in TABLE1_METHODS]
     res = run_batch(
         [s.law() for s in specs],

@@ -271,6 +271,7 @@ class GaitModel:
         moment: Array,
         iters: int,
         inertia: tuple[Array, float] | None = None,
+        hold: tuple[Array, Array, Array] | None = None,
     ) -> Array:
         """Damped Newton steps on (th1, th2) from th (n, 2): gradient and Hessian from a 3 x 3
         stencil; an indefinite Hessian is shifted to positive definite (descent), and each
@@ -302,6 +303,27 @@ class GaitModel:
             shift = np.where(lam_min > 1e-3 * scale, 0.0, 1e-2 * scale - lam_min)
             a11, a22 = h11 + shift, h22 + shift
             det = a11 * a22 - h12 * h12
+            if hold is not None:
+                # friction resists the shape change: the step is the quadratic model's
+                # minimum with the anchor separation S held (multiplier nu, N) if the weaker
+                # anchor's static friction can supply nu, else with its kinetic friction
+                # opposing the change
+                s_prev, f_static, f_kinetic = hold
+                t1, t2 = th[:, 0], th[:, 1]
+                sep = self.geo.anchor_separation
+                s0 = sep(t1, t2)
+                gs1 = (sep(t1 + h, t2) - sep(t1 - h, t2)) / (2 * h)
+                gs2 = (sep(t1, t2 + h) - sep(t1, t2 - h)) / (2 * h)
+                ag1 = (a22 * g1 - h12 * g2) / det  # A^-1 g
+                ag2 = (a11 * g2 - h12 * g1) / det
+                as1 = (a22 * gs1 - h12 * gs2) / det  # A^-1 gs
+                as2 = (a11 * gs2 - h12 * gs1) / det
+                nu = (s_prev - s0 + gs1 * ag1 + gs2 * ag2) / np.maximum(
+                    gs1 * as1 + gs2 * as2, 1e-30
+                )
+                nu = np.where(np.abs(nu) <= f_static, nu, np.sign(nu) * f_kinetic)
+                g1 = g1 - nu * gs1
+                g2 = g2 - nu * gs2
             d1 = -(a22 * g1 - h12 * g2) / det
             d2 = -(a11 * g2 - h12 * g1) / det
             norm = np.sqrt(d1 * d1 + d2 * d2)
@@ -484,13 +506,20 @@ class GaitModel:
         s_prev = geo.anchor_separation(th[:, 0], th[:, 1])
         a2 = a1 + s_prev
         v1, v2 = np.zeros(n), np.zeros(n)
+        n1, n2 = np.full(n, self.w), np.full(n, self.w)  # replaced by the loads at step 0
         last = steps
         for k in range(steps):
             if k > 0:
                 m_a, r_a = actuator(k)
                 pred = th + (th - th_prev) * damp
                 th_prev = th
-                th = self._newton(pred, x, m_a, r_a, moment_n_m[:, k], iters, (pred, i_dt2))
+                hold = None
+                if p.shape_friction:
+                    weak = mus[:, 0] * np.maximum(n1, 0.0) <= mus[:, 1] * np.maximum(n2, 0.0)
+                    f_s = np.where(weak, mus[:, 0] * n1, mus[:, 1] * n2).clip(min=0.0)
+                    f_k = np.where(weak, muk[:, 0] * n1, muk[:, 1] * n2).clip(min=0.0)
+                    hold = (s_prev, f_s, f_k)
+                th = self._newton(pred, x, m_a, r_a, moment_n_m[:, k], iters, (pred, i_dt2), hold)
             t1, t2 = th[:, 0], th[:, 1]
             sh = geo.shape(t1, t2)
             s_new = sh.dx + geo.anchor_offset(t1) - geo.anchor_offset(t2)

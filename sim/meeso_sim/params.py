@@ -234,6 +234,11 @@ class SimParams:
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1
+    # the reduced model, option: friction resists the shape change (a shape that needs a foot
+    # to slide is held while the weaker anchor's static friction can hold it) [A]. Closer to
+    # the 3D model, but the speed stops falling with distance at positive V, so off by
+    # default (docs/simulation.md §9); use tether_drag_n_s_m = 0.2 with it.
+    shape_friction: bool = False
     tick_s: float = 0.001  # [P §1] the 1 kHz control tick
     # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
     # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).
