@@ -14,6 +14,7 @@ machine (the table says what was run).
 from __future__ import annotations
 
 import argparse
+import dataclasses as dc
 import json
 import time
 from pathlib import Path
@@ -24,6 +25,7 @@ import numpy as np
 from .batch import run_batch
 from .controllers import LawSpec
 from .metrics import crossing_times, mean_ci95, speed_at_x0
+from .params import DEFAULT, SimParams
 
 PHASES_DEG = (0.0, 90.0, 180.0, 270.0)
 DC_V = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
@@ -48,13 +50,19 @@ TABLE1_LAWS = [
 
 
 def _run(
-    model: str, laws: list[tuple[str, LawSpec]], trials: int, duration_s: float, medium: str
+    model: str,
+    laws: list[tuple[str, LawSpec]],
+    trials: int,
+    duration_s: float,
+    medium: str,
+    params: SimParams = DEFAULT,
 ) -> tuple[dict[str, Any], Any, list[slice], float]:
     c0 = time.process_time()
     res = run_batch(
         [law for _, law in laws],
         trials,
         "ideal",
+        params=params,
         duration_s=duration_s,
         stop_x_mm=62.0,
         model=model,
@@ -162,19 +170,23 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials", type=int, default=30, help="reduced model trials")
     ap.add_argument("--trials-3d", type=int, default=30)
     ap.add_argument("--duration-3d", type=float, default=60.0)
+    ap.add_argument(
+        "--shape-friction", action="store_true", help="the reduced model's shape-friction option"
+    )
     args = ap.parse_args(argv)
+    params = dc.replace(DEFAULT, shape_friction=True) if args.shape_friction else DEFAULT
     args.out.mkdir(parents=True, exist_ok=True)
     res: dict[str, dict[str, Any]] = {}
     meta: dict[str, str] = {}
     traces: dict[str, dict[str, Any]] = {"dc -3 V": {}, "dc +0 V": {}, "dc +3 V": {}}
     runs = {"reduced": (args.trials, 60.0), "3d": (args.trials_3d, args.duration_3d)}
     for model, (n, dur) in runs.items():
-        paper, g, slices, cpu_p = _run(model, paper_laws(), n, dur, "paper")
+        paper, g, slices, cpu_p = _run(model, paper_laws(), n, dur, "paper", params)
         names = [name for name, _ in paper_laws()]
         for label in traces:
             row = slices[names.index(label)].start
             traces[label][model] = _window(g, row, 3.0)
-        rig, _, _, cpu_r = _run(model, TABLE1_LAWS, n, dur, "rig")
+        rig, _, _, cpu_r = _run(model, TABLE1_LAWS, n, dur, "rig", params)
         res[model] = {"paper": paper, "rig": rig}
         meta[model] = f"{n} trials x {dur:g} s, {cpu_p + cpu_r:.0f} s CPU"
         print(f"{model}: done ({meta[model]})", flush=True)
