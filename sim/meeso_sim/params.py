@@ -194,7 +194,7 @@ class Model3dParams:
     water_viscosity_pa_s: float = 0.0009  # [S] water at 25 C
     # Lumped drag of the tether wire on the rear foot (it passes through that ring) along x,
     # N per m/s [A][CAL]: the only free parameter of the rig medium.
-    tether_drag_n_s_m: float = 0.05
+    tether_drag_n_s_m: float = 0.2
 
 
 @dataclass(frozen=True)
