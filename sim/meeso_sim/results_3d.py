@@ -35,6 +35,7 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--out", type=Path, required=True)
     ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--parts", default="dc,rig,square,sine,table1")
+    ap.add_argument("--table1-trials", type=int, default=None, help="default: --trials")
     args = ap.parse_args(argv)
     parts = args.parts.split(",")
     lines: list[str] = []
@@ -54,9 +55,10 @@ def main(argv: list[str] | None = None) -> int:
             for s in lines_:
                 say(s)
         elif part == "rig":
+            # the step at x = 0 needs only the first turns after x = 0
             res = sweep(
                 "dc",
-                [0.0, 3.0],
+                [0.0],
                 None,
                 n,
                 "ideal",
@@ -64,6 +66,7 @@ def main(argv: list[str] | None = None) -> int:
                 False,
                 model="3d",
                 medium="rig",
+                duration_s=12.0,
             )
             say(f"medium rig, ideal, {n} trials (0 V = the IPMC-off step):")
             ref = res["scenarios"][0]["speed_x0_mm_s"]["mean"]
@@ -76,7 +79,8 @@ def main(argv: list[str] | None = None) -> int:
             for s in _pct(res["scenarios"], ref):
                 say(s)
         elif part == "table1":
-            tab = table1(n, args.out / "table1", False, model="3d", medium="rig")
+            nt = args.table1_trials or n
+            tab = table1(nt, args.out / "table1", False, model="3d", medium="rig")
             say(tab.format())
         else:
             raise SystemExit(f"unknown part {part!r}")
