@@ -22,6 +22,7 @@ from .sensor import SensorGeometry
 
 Array = npt.NDArray[np.float64]
 CONTROLLERS = ("ideal", "firmware")
+MODELS = ("reduced", "3d")
 
 
 @dataclass(frozen=True)
@@ -64,6 +65,26 @@ def control_trace(
     return run_firmware(law, t_ticks, field_fn, seeds, params)
 
 
+def model_grid(t_ticks: Array, tick_s: float, dt_s: float) -> tuple[Array, npt.NDArray[np.intp]]:
+    """The model's time grid over the run and, per model step, the control tick in effect
+    (every stride-th tick when dt is a multiple of the tick; repeated ticks when finer)."""
+    if dt_s >= tick_s:
+        idx = np.arange(0, len(t_ticks), max(round(dt_s / tick_s), 1))
+        return t_ticks[idx], idx
+    t = np.arange(round(len(t_ticks) * tick_s / dt_s), dtype=np.float64) * dt_s
+    idx = np.minimum(np.floor(t / tick_s + 1e-9).astype(np.intp), len(t_ticks) - 1)
+    return t, idx
+
+
+def _model(params: SimParams, model: str, medium: str | None) -> GaitModel:
+    """The reduced model, or the 3D one (imported only when asked: it loads MuJoCo)."""
+    if model == "3d":
+        from .mujoco_sim import Mujoco3dModel
+
+        return Mujoco3dModel(params, medium=medium)  # type: ignore[return-value]
+    return GaitModel(params, medium=medium)
+
+
 def run_batch(
     laws: Sequence[LawSpec],
     trials: int,
@@ -77,7 +98,12 @@ def run_batch(
     progress: bool = False,
     keep_traces: bool = False,
     label: str = "sim",
+    model: str = "reduced",
+    medium: str | None = None,
 ) -> BatchResult:
+    """model "3d" runs the MuJoCo model (medium "paper" or "rig", default params.model3d's)."""
+    if model not in MODELS:
+        raise ValueError(f"model {model!r}: use one of {', '.join(MODELS)}")
     sched = schedule or FrequencySchedule(1.0)
     rng = np.random.default_rng(seed)
     base = draw_trials(
@@ -89,16 +115,16 @@ def run_batch(
     seeds = [seed * 1000 + j for j in range(trials)]
 
     tick = params.tick_s
-    stride = max(round(params.dt_gait_s / tick), 1)
+    dt_model = params.model3d.dt_s if model == "3d" else params.dt_gait_s
     t_ticks = np.arange(round(duration_s / tick), dtype=np.float64) * tick
-    t_gait = t_ticks[::stride]
+    t_gait, at_tick = model_grid(t_ticks, tick, dt_model)
     chain = ActuatorChain(params.stage, params.ipmc, params.body, tick)
 
     bar = Progress(f"{label}: control", len(laws), enabled=progress)
     moments, traces = [], []
     for i, law in enumerate(laws):
         tr = control_trace(law, controller, t_ticks, sched, base.phase_rad, params, seeds)
-        moments.append(chain.moment_n_m(tr.v_act_v)[:, ::stride])
+        moments.append(chain.moment_n_m(tr.v_act_v)[:, at_tick])
         if keep_traces:
             traces.append(tr)
         bar.update(i + 1)
@@ -109,7 +135,7 @@ def run_batch(
     angle = sched.angle_rad(t_gait)[None, :] + allt.phase_rad[:, None]
     moment = np.concatenate(moments, axis=0)
     gbar = Progress(f"{label}: gait   ", len(t_gait), enabled=progress)
-    gait = GaitModel(params).run(
+    gait = _model(params, model, medium).run(
         t_gait,
         angle,
         moment,

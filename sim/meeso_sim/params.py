@@ -39,15 +39,31 @@ class FootParams:
     # The silicone wrap rounds the foot's bottom edge: it rolls on an arc of this radius in
     # side view (t/2 = fully rounded). A sharp-edged base (0) would make the feet stick flat
     # until a threshold torque, a kink the reduced model handles badly [A].
-    base_radius_m: float = 1.5875e-3
+    base_radius_m: float = 0.4e-3
     br_t: float = 1.45  # [S] N52 remanence tables, 1.42-1.48 T
     density_kg_m3: float = 7500.0  # [S] NdFeB
     silicone_mass_kg: float = 0.0  # [A] the silicone wrap's buoyant weight is neglected
     buoyancy: bool = True  # [P §1] the rig is submerged in water
 
+    # Damping of a foot's pitch (water, the strip's internal losses), N·m per rad/s [A]:
+    # about critical for the pitch mode (I·omega with omega ~ 80 rad/s).
+    pitch_damping_n_m_s: float = 1e-5
+
     @property
     def radius_m(self) -> float:
         return self.od_m / 2.0
+
+    @property
+    def mass_kg(self) -> float:
+        return self.density_kg_m3 * math.pi / 4.0 * (self.od_m**2 - self.id_m**2) * self.thickness_m
+
+    @property
+    def pitch_inertia_kg_m2(self) -> float:
+        """[C] A ring's inertia about a diameter, m(3(Ro² + Ri²) + t²)/12, plus m·R² to carry
+        it about its floor contact (the foot pitches about that point)."""
+        ro, ri, t = self.od_m / 2, self.id_m / 2, self.thickness_m
+        m = self.mass_kg
+        return m * (3 * (ro**2 + ri**2) + t**2) / 12.0 + m * ro**2
 
     @property
     def moment_am2(self) -> float:  # [C] 0.348 A·m² at 1.45 T
@@ -67,9 +83,10 @@ class BodyParams:
 
     length_m: float = 25e-3  # [A] facts §8 default L_b
     ei_n_m2: float = 2.0e-6  # [CAL] bending stiffness; must exceed the gravity fold limit (§sim)
-    # Height of the strip's clamped ends above the trough floor when the feet stand flat. The
-    # clamps hold the strip low on the feet, so a sag (U shape) soon touches the floor [A][CAL].
-    attach_height_m: float = 1.6e-3
+    # Side-view shape of the strip between the clamps for given end slopes: "sine" (half-
+    # and full-sine, the shapes of a strip compressed beyond its Euler load, as the feet's
+    # repulsion does) or "cubic" (no axial load; an arc for symmetric slopes) [A][CAL]
+    strip_shape: str = "arc_sine"
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
     m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
@@ -95,13 +112,19 @@ class ActuatorParams:
 class FrictionParams:
     """Magnet-in-silicone feet on the trough [A]; facts §8 defaults, scatter for foot defects."""
 
-    mu_static: float = 0.4  # [A]
+    mu_static: float = 0.35  # [A]
     mu_kinetic: float = 0.3  # [A]
     scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
-    # Lumped drag on a sliding foot (water, tether, silicone on the trough), N per m/s [CAL].
-    # Far above Stokes drag (~1e-4): it is the model's only rate-dependent loss and sets how
-    # much of each stroke is lost when neither foot can anchor.
-    viscous_n_s_m: float = 0.5
+    # Linear drag on a sliding foot in every medium, N per m/s [A]: small (a foot's Stokes
+    # drag in water is ~1e-4); it makes the split unique when both feet slide.
+    viscous_n_s_m: float = 1e-4
+    # Water's drag on a sliding foot in the rig medium [C]: Stokes 6·pi·mu·R for a sphere of
+    # the foot's radius (water, 0.9 mPa·s).
+    water_drag_n_s_m: float = 6 * math.pi * 0.0009 * 6.35e-3
+    # The reduced model's lumped drag of the tether on the rear foot in the rig medium,
+    # N per m/s [CAL]: chosen for the experiment's ~2 mm step per turn with the IPMC off
+    # (docs/simulation.md §3); the 3D model has its own (model3d.tether_drag_n_s_m).
+    tether_drag_n_s_m: float = 0.35
 
 
 @dataclass(frozen=True)
@@ -160,6 +183,44 @@ class SensorParams:
 
 
 @dataclass(frozen=True)
+class Model3dParams:
+    """The 3D MuJoCo model's own values (sim/meeso_sim/mujoco_model.py, docs/simulation.md §8).
+
+    Shared values (feet, body length, EI, m0, actuator, noise) come from the other groups.
+    """
+
+    n_segments: int = 15  # [P Eq. 9] N rigid elements, N - 1 torsional springs k = nEI/L
+    strip_width_m: float = 5e-3  # [A] IPMC strip width (facts: w = 3-5 mm)
+    strip_thickness_m: float = 0.2e-3  # [M] hydrated Nafion-117 IPMC, 0.18-0.22 mm
+    strip_density_kg_m3: float = 2000.0  # [A] Nafion (~2.0 g/cm³) with thin Pt electrodes
+    joint_damping_n_m_s: float = 1e-7  # [A] light, numerical; the strip's own losses are unknown
+    # Height of the strip above the feet's axes. The clamps hold it on the axis [A]: with the
+    # feet repelling each other (~0.05 N), a strip held low would be a lever that folds them.
+    strip_z_m: float = 0.0
+    clamp_length_m: float = 3e-3  # [A] along x, from each foot's inner face to the strip
+    clamp_width_m: float = 6e-3  # [A] along y
+    clamp_height_m: float = 2e-3  # [A] along z, centred on the strip
+    clamp_density_kg_m3: float = 1200.0  # [A] plastic
+    trough_diameter_m: float = 14e-3  # [P §1] half-cylindrical trough
+    trough_facets: int = 24  # [S] MuJoCo: boxes on the arc (7.5 deg facets, 180 deg)
+    trough_x_range_m: tuple[float, float] = (-0.08, 0.14)  # [A] covers the 0-60 mm run
+    mu: float = 0.35  # [A] one MuJoCo coefficient between the facts' mu_s 0.4 and mu_k 0.3
+    # contacts: stiff enough for ~5 µm penetration, timeconst >= 2 dt (MuJoCo's refsafe) [S]
+    solref_timeconst_s: float = 0.004
+    solimp: tuple[float, float, float] = (0.95, 0.99, 0.0001)  # [S] MuJoCo docs, width 0.1 mm
+    impratio: float = 10.0  # [S] MuJoCo docs: elliptic cones with a large impratio against creep
+    dt_s: float = 0.002  # [CAL] by the convergence check (halving it: < 2 % at x = 0)
+    # medium "paper": the paper's WEBOTS model (buoyancy, no viscous water, no tether) [P §5];
+    # "rig": MuJoCo's inertia-box water drag (rho, mu of water [S]) and the tether's drag.
+    medium: str = "paper"
+    water_density_kg_m3: float = 1000.0  # [S]
+    water_viscosity_pa_s: float = 0.0009  # [S] water at 25 C
+    # Lumped drag of the tether wire on the rear foot (it passes through that ring) along x,
+    # N per m/s [A][CAL]: the only free parameter of the rig medium.
+    tether_drag_n_s_m: float = 0.2
+
+
+@dataclass(frozen=True)
 class SimParams:
     foot: FootParams = field(default_factory=FootParams)
     body: BodyParams = field(default_factory=BodyParams)
@@ -170,10 +231,19 @@ class SimParams:
     stage: StageParams = field(default_factory=StageParams)
     sensor: SensorParams = field(default_factory=SensorParams)
     dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (facts §8)
+    # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
+    # checked against 4 steps in docs/simulation.md
+    newton_iters: int = 1
+    # the reduced model, option: friction resists the shape change (a shape that needs a foot
+    # to slide is held while the weaker anchor's static friction can hold it) [A]. Closer to
+    # the 3D model, but the speed stops falling with distance at positive V, so off by
+    # default (docs/simulation.md §9); use tether_drag_n_s_m = 0.2 with it.
+    shape_friction: bool = False
     tick_s: float = 0.001  # [P §1] the 1 kHz control tick
     # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
     # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).
     rear_foot_polarity: int = -1
+    model3d: Model3dParams = field(default_factory=Model3dParams)
 
 
 DEFAULT = SimParams()
