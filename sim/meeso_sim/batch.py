@@ -64,6 +64,31 @@ def control_trace(
     return run_firmware(law, t_ticks, field_fn, seeds, params)
 
 
+def draw_seeded_trials(
+    trial_seeds: Sequence[int], params: SimParams = DEFAULT
+) -> tuple[MagnetTrials, Array, Array]:
+    """Pose error, start x (m) and friction scatter of each trial from its own seed alone, so
+    a trial's draws do not depend on which other trials run with it (any chunking of a sweep
+    gives the same trials)."""
+    poses, starts, scatters = [], [], []
+    lo, hi = params.noise.start_x_mm
+    for s in trial_seeds:
+        rng = np.random.default_rng(int(s))
+        poses.append(
+            draw_trials(1, rng, params.actuator, params.noise, robot_axis_z_m=params.foot.radius_m)
+        )
+        starts.append(rng.uniform(lo, hi) * 1e-3)
+        scatters.append(rng.standard_normal(2))
+    base = MagnetTrials(
+        position_m=np.concatenate([p.position_m for p in poses], axis=0),
+        phase_rad=np.concatenate([p.phase_rad for p in poses]),
+        tilt_rad=np.concatenate([p.tilt_rad for p in poses]),
+        jitter_pos_m=poses[0].jitter_pos_m,
+        jitter_angle_rad=poses[0].jitter_angle_rad,
+    )
+    return base, np.array(starts, dtype=float), np.stack(scatters)
+
+
 def run_batch(
     laws: Sequence[LawSpec],
     trials: int,
@@ -77,16 +102,27 @@ def run_batch(
     progress: bool = False,
     keep_traces: bool = False,
     label: str = "sim",
+    trial_seeds: Sequence[int] | None = None,
 ) -> BatchResult:
+    """trial_seeds: one seed per trial (trials is then len(trial_seeds)); each trial's draws
+    and its firmware come from its seed alone (draw_seeded_trials). Without it, the trials
+    are drawn together from `seed`."""
     sched = schedule or FrequencySchedule(1.0)
     rng = np.random.default_rng(seed)
-    base = draw_trials(
-        trials, rng, params.actuator, params.noise, robot_axis_z_m=params.foot.radius_m
-    )
-    lo, hi = params.noise.start_x_mm
-    start = rng.uniform(lo, hi, trials) * 1e-3
-    scatter = rng.standard_normal((trials, 2))
-    seeds = [seed * 1000 + j for j in range(trials)]
+    if trial_seeds is not None:
+        trials = len(trial_seeds)
+        base, start, scatter = draw_seeded_trials(trial_seeds, params)
+        seeds = [int(s) for s in trial_seeds]
+        # the gait's own draws (per-step jitter, off by default) come from the first trial's
+        rng = np.random.default_rng([seeds[0], 1])
+    else:
+        base = draw_trials(
+            trials, rng, params.actuator, params.noise, robot_axis_z_m=params.foot.radius_m
+        )
+        lo, hi = params.noise.start_x_mm
+        start = rng.uniform(lo, hi, trials) * 1e-3
+        scatter = rng.standard_normal((trials, 2))
+        seeds = [seed * 1000 + j for j in range(trials)]
 
     tick = params.tick_s
     stride = max(round(params.dt_gait_s / tick), 1)

@@ -21,9 +21,10 @@ from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
 from .params import DEFAULT, SimParams
 from .sensor import Calibration, SensorGeometry, default_calibration
+from .table_law import check_table_mv, table_volts
 
 Array = npt.NDArray[np.float64]
-MODES = ("off", "dc", "sine", "square", "delay")
+MODES = ("off", "dc", "sine", "square", "delay", "table")
 PRE_ROLL_S = 3.0  # lets the firmware's tracker lock before t = 0 (a rig turns before a run)
 
 
@@ -38,10 +39,13 @@ class LawSpec:
     phase_deg: float = 0.0
     duty: float = 0.5
     delay_samples: int = 250
+    table_mv: tuple[int, ...] = ()  # TABLE law points (table_law.py), phase in phase_deg
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"firmware mode {self.mode!r} is not one of {', '.join(MODES)}")
+        if self.mode == "table":
+            object.__setattr__(self, "table_mv", check_table_mv(self.table_mv))
 
     def command(self) -> str:
         """The protocol line that selects this law."""
@@ -81,6 +85,8 @@ def ideal_volts(
         return np.zeros_like(th)
     if spec.mode == "dc":
         return np.full_like(th, np.clip(spec.dc_voltage_v, -3.0, 3.0))
+    if spec.mode == "table":
+        return np.clip(table_volts(spec.table_mv, th, spec.phase_deg), -3.0, 3.0)
     ph = np.deg2rad(spec.phase_deg)
     if spec.mode == "sine":
         v = spec.amplitude_v * np.sin(th + ph) + spec.offset_v

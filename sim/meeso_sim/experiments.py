@@ -14,12 +14,13 @@ from typing import Any
 
 import numpy as np
 
-from .batch import run_batch
+from .batch import CONTROLLERS
 from .controllers import LawSpec
+from .executor import Executor, run_trials, trial_seeds_for
 from .metrics import anova_p, crossing_times, mean_ci95, speed_at_x0, speed_profile
 from .params import DEFAULT, SimParams
 
-SCHEMES = ("dc", "sine", "square", "delay", "off")
+SCHEMES = ("dc", "sine", "square", "delay", "off", "table")
 DISTANCES_MM = (20, 40, 60)
 DEFAULT_DC_V = [-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0]
 DEFAULT_PHASES_DEG = [0.0, 90.0, 180.0, 270.0]
@@ -30,8 +31,11 @@ class ScenarioSpec:
     scheme: str
     value_v: float
     phase_deg: float | None = None
+    table_mv: tuple[int, ...] = ()  # scheme "table": the points (table_law.py)
 
     def law(self) -> LawSpec:
+        if self.scheme == "table":
+            return LawSpec("table", table_mv=self.table_mv, phase_deg=self.phase_deg or 0.0)
         if self.scheme == "off":
             return LawSpec("off")
         if self.scheme == "dc":
@@ -44,6 +48,8 @@ class ScenarioSpec:
 
     @property
     def label(self) -> str:
+        if self.scheme == "table":
+            return f"table ({len(self.table_mv)} points), φ={self.phase_deg or 0.0:g}°"
         if self.scheme in ("sine", "square"):
             return f"{self.scheme} {self.value_v:g} V, φ={self.phase_deg:g}°"
         if self.scheme == "off":
@@ -52,10 +58,22 @@ class ScenarioSpec:
 
 
 def scenarios_for(
-    scheme: str, values_v: Sequence[float] | None, phases_deg: Sequence[float] | None
+    scheme: str,
+    values_v: Sequence[float] | None,
+    phases_deg: Sequence[float] | None,
+    table_mv: Sequence[int] | None = None,
 ) -> list[ScenarioSpec]:
     if scheme not in SCHEMES:
         raise ValueError(f"scheme {scheme!r}: use one of {', '.join(SCHEMES)}")
+    if scheme == "table":
+        if not table_mv:
+            raise ValueError("scheme table needs a table (--table-file FILE.csv)")
+        phs = list(phases_deg if phases_deg is not None else [0.0])
+        tab = tuple(int(v) for v in table_mv)
+        return [
+            ScenarioSpec("dc", 0.0),
+            *[ScenarioSpec("table", 0.0, float(p), table_mv=tab) for p in phs],
+        ]
     if scheme == "dc":
         return [ScenarioSpec("dc", float(v)) for v in (values_v or DEFAULT_DC_V)]
     if scheme in ("sine", "square"):
@@ -103,15 +121,23 @@ def sweep(
     params: SimParams = DEFAULT,
     seed: int = 1,
     duration_s: float = 60.0,
+    executor: Executor | None = None,
+    chunk_trials: int | None = None,
+    table_mv: Sequence[int] | None = None,
 ) -> dict[str, Any]:
-    """Run a sweep, write out_dir/results.json and Fig. 4-style PNGs; return the results."""
-    specs = scenarios_for(scheme, values_v, phases_deg)
-    res = run_batch(
+    """Run a sweep, write out_dir/results.json and Fig. 4-style PNGs; return the results.
+
+    Trial j has the seed seed·1000 + j whatever the executor (executor.py)."""
+    specs = scenarios_for(scheme, values_v, phases_deg, table_mv)
+    if controller not in CONTROLLERS:
+        raise ValueError(f"controller {controller!r}: use one of {', '.join(CONTROLLERS)}")
+    res = run_trials(
         [s.law() for s in specs],
-        trials,
+        trial_seeds_for(seed, trials),
         controller,
+        executor=executor,
+        chunk_trials=chunk_trials,
         params=params,
-        seed=seed,
         duration_s=duration_s,
         progress=progress,
         label=f"sweep {scheme}",
@@ -210,15 +236,18 @@ def table1(
     params: SimParams = DEFAULT,
     seed: int = 1,
     duration_s: float = 60.0,
+    executor: Executor | None = None,
+    chunk_trials: int | None = None,
 ) -> Table1:
     """No Act. / DC +3 V / SQW (DELAY law, k = 250) with the firmware in the loop."""
     specs = [s for _, s in TABLE1_METHODS]
-    res = run_batch(
+    res = run_trials(
         [s.law() for s in specs],
-        trials,
+        trial_seeds_for(seed, trials),
         controller,
+        executor=executor,
+        chunk_trials=chunk_trials,
         params=params,
-        seed=seed,
         duration_s=duration_s,
         progress=progress,
         label="table1",

@@ -7,8 +7,17 @@ import time
 
 
 class Progress:
-    def __init__(self, label: str, total: float, *, enabled: bool = True, width: int = 30) -> None:
+    def __init__(
+        self,
+        label: str,
+        total: float,
+        *,
+        enabled: bool = True,
+        width: int = 30,
+        unit: str | None = None,
+    ) -> None:
         self.label = label
+        self.unit = unit  # also print "done/total unit" (counts, e.g. tasks across a cluster)
         self.total = max(float(total), 1e-9)
         self.enabled = enabled
         self.width = width
@@ -25,7 +34,8 @@ class Progress:
         self._last = now
         filled = int(frac * self.width)
         bar = "#" * filled + "-" * (self.width - filled)
-        sys.stderr.write(f"\r{self.label} [{bar}] {frac * 100:5.1f}% {now - self.t0:6.1f}s")
+        count = "" if self.unit is None else f" {done:.0f}/{self.total:.0f} {self.unit}"
+        sys.stderr.write(f"\r{self.label} [{bar}] {frac * 100:5.1f}%{count} {now - self.t0:6.1f}s")
         sys.stderr.flush()
 
     def close(self) -> None:
