@@ -110,8 +110,9 @@ def score_laws(
     model: str = "reduced",
     progress: bool = False,
     label: str = "search",
+    duration_s: float | None = None,
 ) -> list[Score]:
-    duration = RUN_S[objective]
+    duration = duration_s or RUN_S[objective]
     res = run_trials(
         laws,
         seeds,
@@ -178,6 +179,7 @@ class SearchResult:
     verification: list[dict[str, Any]] = field(default_factory=list)
     wall_s: float = 0.0
     cpu_s: float = 0.0
+    duration_s: float = 0.0  # simulated time of each trial
 
     @property
     def best(self) -> Evaluation:
@@ -204,6 +206,7 @@ class SearchResult:
             "budget": self.budget,
             "trials": self.trials,
             "seed": self.seed,
+            "duration_s": self.duration_s,
             "law": "V = clip(c0 + sum_k a_k cos k theta + b_k sin k theta, -3, 3) V on "
             f"{TABLE_POINTS_MAX} table points; coeffs_v = [c0, a1, b1, ...]",
             "optimiser": "CMA-ES (cma package)",
@@ -234,8 +237,10 @@ def search(
     params: SimParams = DEFAULT,
     progress: bool = False,
     say: Any = None,
+    duration_s: float | None = None,
 ) -> SearchResult:
-    """CMA-ES over the Fourier law with `budget` evaluations of `trials` trials each."""
+    """CMA-ES over the Fourier law with `budget` evaluations of `trials` trials each
+    (duration_s: shorter runs than the objective's default, for tests)."""
     import cma
 
     if objective not in OBJECTIVES:
@@ -247,7 +252,13 @@ def search(
     t_wall, t_cpu = time.perf_counter(), cpu_seconds()
     seeds = [seed * 1000 + j for j in range(trials)]
     out = SearchResult(objective, energy_weight, model, budget, trials, seed)
-    kw: dict[str, Any] = {"executor": executor, "params": params, "model": model}
+    kw: dict[str, Any] = {
+        "executor": executor,
+        "params": params,
+        "model": model,
+        "duration_s": duration_s,
+    }
+    out.duration_s = duration_s or RUN_S[objective]
 
     base = baselines()
     scores = score_laws([law for _, law in base], seeds, objective, energy_weight, **kw)
@@ -310,7 +321,12 @@ def verify(
     """The winner (ideal and `controller`) and the baselines (`controller`) on fresh trials."""
     seed = result.seed
     fresh = [seed * 1000 + FRESH_SEED_OFFSET + j for j in range(fresh_trials)]
-    kw: dict[str, Any] = {"executor": executor, "params": params, "model": result.model}
+    kw: dict[str, Any] = {
+        "executor": executor,
+        "params": params,
+        "model": result.model,
+        "duration_s": result.duration_s,
+    }
     best = result.best
     assert best.table_mv is not None
     names = ["best law", *[n for n, _ in baselines()]]
