@@ -377,13 +377,15 @@ def run_trials(
     label: str = "sim",
 ) -> TrialsResult:
     """Every law on every trial, through `executor` (default: this process), in chunks of
-    chunk_trials trials (default: a few tasks per worker)."""
+    chunk_trials trials (default: one chunk per worker)."""
     ex: Executor = executor if executor is not None else LocalExecutor(1)
     seeds = tuple(int(s) for s in trial_seeds)
     if not seeds:
         raise ValueError("no trials to run")
     if chunk_trials is None:
-        n_chunks = 1 if ex.inline else 2 * ex.workers
+        # One chunk per worker: a task's gait step has a fixed cost (~0.5 ms of numpy calls)
+        # whatever its trial count, so smaller chunks cost more in all (docs/scaling.md).
+        n_chunks = 1 if ex.inline else ex.workers
     else:
         n_chunks = math.ceil(len(seeds) / max(chunk_trials, 1))
     base = BatchTask(
