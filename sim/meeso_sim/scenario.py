@@ -9,6 +9,7 @@ from __future__ import annotations
 import copy
 import dataclasses as dc
 import json
+import sys
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,8 @@ DEFAULTS: dict[str, Any] = {
         "phase_deg": 270.0,
         "duty": 0.5,
         "delay_samples": 250,
+        "table_file": None,
+        "table_mv": None,
     },
 }
 COLUMNS = ("t_s", "magnet_angle_rad", "bx_ut", "by_ut", "bz_ut", "v_cmd_v", "v_act_v", "robot_x_mm")
@@ -80,7 +83,36 @@ def load(scenario: dict[str, Any] | Path | str) -> dict[str, Any]:
         raise ScenarioError(f"firmware.mode {mode!r}: use one of {', '.join(MODES)}")
     if float(out["duration_s"]) <= 0:
         raise ScenarioError("duration_s must be > 0")
+    if mode == "table":
+        out["firmware"]["table_mv"] = list(_table_of(out["firmware"], path_base(scenario)))
     return out
+
+
+def path_base(scenario: dict[str, Any] | Path | str) -> Path:
+    """Where a relative table_file is looked for: beside the scenario file (else the cwd)."""
+    return Path(scenario).parent if isinstance(scenario, (str, Path)) else Path.cwd()
+
+
+def _table_of(fw: dict[str, Any], base: Path) -> tuple[int, ...]:
+    """firmware.table_file (CSV angle_deg,volts, as `meeso table`) -> the table in mV."""
+    from .table_law import TableError, check_table_mv, load_table
+
+    if fw.get("table_mv"):  # given inline (a filled-in scenario.json carries it too)
+        try:
+            return check_table_mv([int(v) for v in fw["table_mv"]])
+        except (TableError, TypeError, ValueError) as exc:
+            raise ScenarioError(f"firmware.table_mv: {exc}") from exc
+    name = fw.get("table_file")
+    if not name:
+        raise ScenarioError("firmware.mode table needs firmware.table_file (CSV angle_deg,volts)")
+    path = Path(name) if Path(name).is_absolute() else base / name
+    try:
+        got = load_table(path)
+    except TableError as exc:
+        raise ScenarioError(str(exc)) from exc
+    if got.warning:
+        print(got.warning, file=sys.stderr)
+    return got.table_mv
 
 
 def law_of(sc: dict[str, Any]) -> LawSpec:
@@ -94,6 +126,7 @@ def law_of(sc: dict[str, Any]) -> LawSpec:
         phase_deg=float(fw["phase_deg"]),
         duty=float(fw["duty"]),
         delay_samples=int(fw["delay_samples"]),
+        table_mv=tuple(fw.get("table_mv") or ()),
     )
 
 
