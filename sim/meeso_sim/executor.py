@@ -37,7 +37,6 @@ from .progress import Progress
 Array = npt.NDArray[np.float64]
 EXECUTORS = ("local", "dask")
 SCHEDULER_ENV = "MEESO_DASK_SCHEDULER"
-MODELS = ("reduced",)
 
 T = TypeVar("T")
 R = TypeVar("R")
@@ -57,6 +56,7 @@ class BatchTask:
     stop_x_mm: float | None = 62.0
     frequency_hz: float = 1.0
     model: str = "reduced"
+    medium: str | None = None  # the 3-D model's medium (None: its default)
     with_cost: bool = False  # also the IPMC energy / active time per revolution
     progress: bool = False  # inner progress bars (only when run in this process)
     label: str = "sim"
@@ -72,9 +72,11 @@ class TaskResult:
 
 def run_task(task: BatchTask) -> TaskResult:
     """Pure: the same task gives the same result on any machine or worker."""
-    if task.model not in MODELS:
-        raise ValueError(f"model {task.model!r}: this build has {', '.join(MODELS)}")
     sched = FrequencySchedule(task.frequency_hz)
+    # the 3-D model's keywords only when asked: run_batch takes them where it has that model
+    model_kw: dict[str, Any] = {}
+    if task.model != "reduced":
+        model_kw = {"model": task.model, "medium": task.medium}
     res = run_batch(
         list(task.laws),
         len(task.trial_seeds),
@@ -87,6 +89,7 @@ def run_task(task: BatchTask) -> TaskResult:
         keep_traces=task.with_cost,
         label=task.label,
         trial_seeds=task.trial_seeds,
+        **model_kw,
     )
     n_laws, n_trials = len(task.laws), len(task.trial_seeds)
     x = res.gait.x_mm.reshape(n_laws, n_trials, -1)
@@ -372,6 +375,7 @@ def run_trials(
     stop_x_mm: float | None = 62.0,
     frequency_hz: float = 1.0,
     model: str = "reduced",
+    medium: str | None = None,
     with_cost: bool = False,
     progress: bool = False,
     label: str = "sim",
@@ -397,6 +401,7 @@ def run_trials(
         stop_x_mm=stop_x_mm,
         frequency_hz=frequency_hz,
         model=model,
+        medium=medium,
         with_cost=with_cost,
         progress=progress and ex.inline,
         label=label,

@@ -29,6 +29,7 @@ import numpy.typing as npt
 Array = npt.NDArray[np.float64]
 
 TABLE_POINTS_MAX = 64  # firmware capacity (docs/protocol.md)
+TABLE_PUT_MAX = 12  # values per `table put` line (a request has at most 16 tokens, 120 bytes)
 TABLE_LIMIT_MV = 3000  # the IPMC never sees more than ±3 V (docs/safety.md)
 RESAMPLE_WARN_MV = 10.0  # `meeso table` warns beyond this change
 
@@ -51,6 +52,28 @@ def check_table_mv(table_mv: Sequence[int]) -> tuple[int, ...]:
             raise TableError(f"point {i}: {iv} mV is beyond the ±{TABLE_LIMIT_MV} mV limit")
         out.append(iv)
     return tuple(out)
+
+
+def table_crc(table_mv: Sequence[int]) -> int:
+    """CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, the protocol's line CRC) over the
+    point count as one byte, then each point as int16 little-endian: what `status` and `id`
+    report as table_crc."""
+    import binascii
+    import struct
+
+    t = check_table_mv(table_mv)
+    return binascii.crc_hqx(struct.pack(f"<B{len(t)}h", len(t), *t), 0xFFFF)
+
+
+def upload_commands(table_mv: Sequence[int]) -> list[str]:
+    """The protocol lines that upload a table (docs/protocol.md): begin, puts, commit."""
+    t = check_table_mv(table_mv)
+    lines = [f"table begin {len(t)}"]
+    for i in range(0, len(t), TABLE_PUT_MAX):
+        chunk = " ".join(str(v) for v in t[i : i + TABLE_PUT_MAX])
+        lines.append(f"table put {i} {chunk}")
+    lines.append(f"table commit {table_crc(t):04X}")
+    return lines
 
 
 def table_volts(table_mv: Sequence[int], angle_rad: npt.ArrayLike, phase_deg: float) -> Array:

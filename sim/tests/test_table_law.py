@@ -151,3 +151,27 @@ def test_ipmc_energy_of_a_square_law_charges_the_double_layer_every_turn() -> No
     assert energy > 2.5 * 9.0 / (rs + rp)  # three times DC's, from recharging C every turn
     assert cost.energy_j_per_rev[0] == pytest.approx(energy, rel=0.01)
     assert cost.active_s_per_rev[0] == pytest.approx(0.5, abs=0.002)
+
+
+def test_a_scenario_runs_a_table_file(tmp_path: Path) -> None:
+    from meeso_sim.scenario import ScenarioError, load, run_scenario
+
+    write_table_csv(tmp_path / "law.csv", [0, 1500, 3000, 1500])
+    sc = {
+        "duration_s": 2.0,
+        "controller": "ideal",
+        "firmware": {"mode": "table", "table_file": str(tmp_path / "law.csv"), "phase_deg": 90},
+    }
+    trace = np.genfromtxt(
+        run_scenario(sc, tmp_path / "out", progress=False), delimiter=",", names=True
+    )
+    nominal = 2 * np.pi * trace["t_s"]  # 1 Hz; the ideal law runs on the nominal angle
+    want = table_volts([0, 1500, 3000, 1500], nominal, 90.0)
+    assert np.max(np.abs(trace["v_cmd_v"] - want)) < 1e-4
+    # the filled-in scenario carries the table itself and loads again
+    again = load(tmp_path / "out" / "scenario.json")
+    assert again["firmware"]["table_mv"] == [0, 1500, 3000, 1500]
+    with pytest.raises(ScenarioError, match="table_file"):
+        load({"firmware": {"mode": "table"}})
+    with pytest.raises(ScenarioError, match="3100 mV"):
+        load({"firmware": {"mode": "table", "table_mv": [0, 3100]}})
