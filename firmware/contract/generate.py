@@ -263,6 +263,8 @@ def gen_cpp_header(c: Contract) -> str:
     w(f"static const uint32_t kTickUs = {int(c.constants['tick_us'])}u;  // the control tick")
     w(f"static const float kHardLimitV = {cpp_float(c.constants['hard_limit_v'])};")
     w(f"static const uint16_t kDelayMaxSamples = {int(c.constants['delay_max_samples'])};")
+    w(f"static const uint8_t kTableMaxPoints = {int(c.constants['table_max_points'])};")
+    w(f"static const int16_t kTableLimitMv = {int(c.constants['table_limit_mv'])};")
     w("")
     w("enum class Mode : uint8_t {")
     for i, m in enumerate(c.modes):
@@ -419,6 +421,8 @@ def gen_py_module(c: Contract) -> str:
     w(f"TICK_US = {int(c.constants['tick_us'])}")
     w(f"HARD_LIMIT_V = {float(c.constants['hard_limit_v'])!r}")
     w(f"DELAY_MAX_SAMPLES = {int(c.constants['delay_max_samples'])}")
+    w(f"TABLE_MAX_POINTS = {int(c.constants['table_max_points'])}")
+    w(f"TABLE_LIMIT_MV = {int(c.constants['table_limit_mv'])}")
     w("")
     w("# Mode names; the index is the number telemetry and the native state carry.")
     w("MODES: tuple[str, ...] = (")

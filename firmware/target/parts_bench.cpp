@@ -14,6 +14,7 @@
 #include "runner_io.h"
 #include "scenario_board.h"
 #include "supervisor.h"
+#include "table_store.h"
 #include "telemetry.h"
 #include "voltage_laws.h"
 
@@ -47,6 +48,24 @@ void add(Part p, uint32_t units, uint32_t excluded_units, uint32_t bus_calls) {
 }
 
 alignas(8) uint8_t g_board_mem[sizeof(scenario::ScenarioBoard)];
+
+// The TABLE stretch runs a full 64-point table (a ramp and its mirror).
+meeso::TableStore g_tables;
+
+void load_bench_table() {
+  g_tables.reset();
+  int32_t mv[meeso::kTableMaxPoints];
+  for (int32_t i = 0; i < meeso::kTableMaxPoints; ++i) mv[i] = (i < 32 ? i : 63 - i) * 90 - 1400;
+  uint32_t bad = 0;
+  g_tables.begin(meeso::kTableMaxPoints);
+  g_tables.put(0, mv, meeso::kTableMaxPoints, &bad);
+  meeso::Table t;
+  t.points = meeso::kTableMaxPoints;
+  for (int32_t i = 0; i < meeso::kTableMaxPoints; ++i) t.mv[i] = static_cast<int16_t>(mv[i]);
+  uint16_t staged = 0;
+  g_tables.commit(meeso::table_crc(t), &staged);
+  g_tables.adopt();
+}
 
 void stretch(meeso::Mode mode, uint32_t ticks) {
   scenario::ScenarioBoard* board = new (g_board_mem) scenario::ScenarioBoard(99);
@@ -119,6 +138,7 @@ void stretch(meeso::Mode mode, uint32_t ticks) {
     in.sample_t_us = cfg.law.delay_axis ? t_sample + driver.half_axis_us() : t_sample - driver.half_axis_us();
     in.now_us = static_cast<uint32_t>(now);
     in.sample_xy_us = driver.xy_time_us();
+    in.table = &g_tables;
     float volts = laws.evaluate(cfg, in);
     const uint32_t u4 = instr::now();
     if (!energise) volts = 0.0f;
@@ -237,6 +257,8 @@ void run() {
   stretch(meeso::Mode::kSquare, 3000);
   stretch(meeso::Mode::kSine, 3000);
   stretch(meeso::Mode::kDelay, 3000);
+  load_bench_table();
+  stretch(meeso::Mode::kTable, 3000);
   for (int p = 0; p < kParts; ++p) {
     const Acc& a = g_acc[p];
     runner_io::Line l;

@@ -30,6 +30,8 @@ class BootTarget : public CommandTarget {
   const char* port_name() const override { return "pipe"; }
   uint32_t link_bytes_per_s() const override { return 10000000u; }
   void reset_after_reply() override {}
+  TableStore& tables() override { return table_store_; }
+  TableStore table_store_;
   Config cfg;
 };
 
@@ -103,7 +105,7 @@ TEST(Contract, NamesAreTheDocumentedOnes) {
   EXPECT_EQ(2000u, kDelayMaxSamples);
   BootTarget t;
   // By name, not index: a parameter added to the contract shifts the indices.
-  EXPECT_EQ(0u, param_reply(t, "mode").find(" name=mode type=e unit=- min=0 max=4 value=off default=off ro=0 "));
+  EXPECT_EQ(0u, param_reply(t, "mode").find(" name=mode type=e unit=- min=0 max=5 value=off default=off ro=0 "));
   EXPECT_EQ(0u, param_reply(t, "delay.axis").find(" name=delay.axis type=e unit=- min=0 max=1 value=y default=y ro=0 "));
   EXPECT_EQ(0u, param_reply(t, "out.cal_code_a").find(" name=out.cal_code_a type=i unit=code min=0 max=4095 "
                                                        "value=0 default=0 ro=1 meaning="));

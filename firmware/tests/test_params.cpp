@@ -23,7 +23,7 @@ struct Row {
 
 // docs/protocol.md, "Parameters".
 const Row kDoc[] = {
-    {"mode", 'e', "-", 0, 4, "off"},
+    {"mode", 'e', "-", 0, 5, "off"},
     {"dc.voltage_v", 'f', "V", -3, 3, "0"},
     {"sine.amplitude_v", 'f', "V", 0, 3, "3"},
     {"sine.phase_deg", 'f', "deg", -360, 360, "0"},
@@ -55,6 +55,7 @@ const Row kDoc[] = {
     {"sup.stale_limit_ms", 'i', "ms", 2, 1000, "20"},
     {"sup.host_timeout_ms", 'i', "ms", 0, 60000, "0"},
     {"tele.rate_hz", 'i', "Hz", 0, 1000, "0"},
+    {"table.phase_deg", 'f', "deg", -360, 360, "0"},
 };
 const size_t kDocCount = sizeof kDoc / sizeof kDoc[0];
 
@@ -222,7 +223,7 @@ TEST(Params, AllowedRangeText) {
   EXPECT_STREQ("[0,3]", buf);
   TextWriter w2(buf, sizeof buf);
   param_format_allowed(*param_at(0), w2);
-  EXPECT_STREQ("off|dc|sine|square|delay", buf);
+  EXPECT_STREQ("off|dc|sine|square|delay|table", buf);
   TextWriter w3(buf, sizeof buf);
   param_format_allowed(*param_at(static_cast<size_t>(param_find("cal.zero_rad", 12))), w3);
   EXPECT_STREQ("[-6.2832,6.2832]", buf);

@@ -32,6 +32,8 @@ class FakeTarget : public CommandTarget {
   const char* port_name() const override { return "pipe"; }
   uint32_t link_bytes_per_s() const override { return link; }
   void reset_after_reply() override { ++resets; }
+  TableStore& tables() override { return table_store; }
+  TableStore table_store;
 
   Config cfg;
   StatusView st;
@@ -80,7 +82,7 @@ TEST(Protocol, RequestIdIsEchoedAndCrcAccepted) {
   FakeTarget t;
   EXPECT_EQ("@7 ok set sine.amplitude_v=2.5", run(t, with_crc("@7 set sine.amplitude_v 2.5")));
   EXPECT_EQ(2.5f, t.cfg.law.sine_amplitude_v);
-  EXPECT_EQ("@Ab3 ok params count=32", run(t, "@Ab3 params"));
+  EXPECT_EQ("@Ab3 ok params count=33", run(t, "@Ab3 params"));
   // Lower-case hex in the request CRC is fine too.
   std::string l = with_crc("@x ping");
   for (auto& c : l) c = static_cast<char>(tolower(c));
@@ -168,12 +170,12 @@ TEST(Protocol, GetSetParam) {
   EXPECT_TRUE(starts(run(t, "get"), "err 2 E_ARG "));
   EXPECT_EQ("err 3 E_RANGE delay.axis=z allowed x|y", run(t, "set delay.axis z"));
   EXPECT_EQ("err 3 E_RANGE delay.invert=2 allowed 0|1", run(t, "set delay.invert 2"));
-  EXPECT_EQ("ok param index=0 name=mode type=e unit=- min=0 max=4 value=sine default=off ro=0 meaning=active voltage law", run(t, "param 0"));
+  EXPECT_EQ("ok param index=0 name=mode type=e unit=- min=0 max=5 value=sine default=off ro=0 meaning=active voltage law", run(t, "param 0"));
   EXPECT_EQ("ok param index=8 name=delay.samples type=i unit=tick min=1 max=2000 value=250 default=250 ro=0 "
             "meaning=Eq. 13's k in 1 ms ticks (the paper's 250: a quarter turn at 1 Hz)", run(t, "param 8"));
   EXPECT_EQ("ok param index=15 name=cal.w_xx type=f unit=1/uT min=-1 max=1 value=0.001 default=0.001 ro=0 "
             "meaning=whitening matrix W, row x col x (identity/1000: ~1 mT -> unit circle)", run(t, "param 15"));
-  EXPECT_EQ("err 3 E_RANGE index=32 allowed [0,31]", run(t, "param 32"));
+  EXPECT_EQ("err 3 E_RANGE index=33 allowed [0,32]", run(t, "param 33"));
   EXPECT_TRUE(starts(run(t, "param x"), "err 2 E_ARG "));
 }
 
@@ -296,7 +298,8 @@ TEST(Protocol, StatusClearPingResetHelp) {
   t.st.tick = 40211;
   EXPECT_EQ(
       "ok status mode=off lock=locked theta_rad=4.7124 freq_hz=-1.000 v_cmd_v=3.0000 dac_code=4095 "
-      "faults=4 latched=5 overruns=0 tele_drops=0 rx_drops=0 samples=0 tick=40211",
+      "faults=4 latched=5 overruns=0 tele_drops=0 rx_drops=0 samples=0 tick=40211 "
+      "table_points=1 table_crc=FBAC",
       run(t, "status"));
   EXPECT_EQ("ok clear latched=5", run(t, "clear"));
   EXPECT_EQ(1, t.clears);

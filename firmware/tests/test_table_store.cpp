@@ -76,7 +76,7 @@ TEST(TableStore, InterpolatesAndWrapsWithinOneMillivoltOfTheReference) {
   double worst = 0.0;
   for (int k = 0; k < 20000; ++k) {
     x = x * 1664525u + 1013904223u;
-    const double err = fabs(s.volts_at(x) - ref_volts(mv, 5, x / kTurn));
+    const double err = fabs(static_cast<double>(s.volts_at(x)) - ref_volts(mv, 5, x / kTurn));
     if (err > worst) worst = err;
   }
   EXPECT_LT(worst, 0.001);  // 1 mV, below a DAC code (1.47 mV)

@@ -46,6 +46,7 @@ LawInputs locked_at(float theta) {
   in.sample_fresh = false;
   in.sample_t_us = 0;
   in.now_us = 0;
+  in.table = NULL;
   in.sample_xy_us = 1718;  // X+Y SM time at OSR 0 / DIG_FILT 2 (datasheet formula, mlx90393_driver.h)
   return in;
 }

@@ -15,6 +15,8 @@ PROTO_VERSION = 1
 TICK_US = 1000
 HARD_LIMIT_V = 3.0
 DELAY_MAX_SAMPLES = 2000
+TABLE_MAX_POINTS = 64
+TABLE_LIMIT_MV = 3000
 
 # Mode names; the index is the number telemetry and the native state carry.
 MODES: tuple[str, ...] = (
@@ -23,6 +25,7 @@ MODES: tuple[str, ...] = (
     "sine",
     "square",
     "delay",
+    "table",
 )
 # The keys each mode command reports in its reply (under the prefix `<mode>.`).
 MODE_REPLY_KEYS: dict[str, tuple[str, ...]] = {
@@ -31,6 +34,7 @@ MODE_REPLY_KEYS: dict[str, tuple[str, ...]] = {
     "sine": ("amplitude_v", "phase_deg", "offset_v"),
     "square": ("amplitude_v", "phase_deg", "duty"),
     "delay": ("samples", "amplitude_v"),
+    "table": ("phase_deg",),
 }
 LOCK_NAMES: tuple[str, ...] = (
     "none",
@@ -56,6 +60,7 @@ ERROR_NAMES: dict[int, str] = {
     6: "E_CRC",
     7: "E_TOOLONG",
     8: "E_READONLY",
+    9: "E_TABLE",
 }
 ERROR_HINTS: dict[str, str] = {
     "E_UNKNOWN": "see `meeso params` for the parameter names or `meeso --help` for commands",
@@ -66,6 +71,7 @@ ERROR_HINTS: dict[str, str] = {
     "E_CRC": "the line was corrupted on the way; retry",
     "E_TOOLONG": "the line exceeded 120 bytes",
     "E_READONLY": "this parameter cannot be set",
+    "E_TABLE": "upload the whole table again: table begin, every point with table put, then table commit <crc>",
 }
 E_UNKNOWN = 1
 E_ARG = 2
@@ -75,6 +81,7 @@ E_FAULT = 5
 E_CRC = 6
 E_TOOLONG = 7
 E_READONLY = 8
+E_TABLE = 9
 
 # Telemetry: `T <field> ...` in this order; kind u32 (decimal), fixed (float), hex.
 TELEMETRY_FIELDS: tuple[str, ...] = (
@@ -128,10 +135,10 @@ PARAMS: tuple[ParamSpec, ...] = (
         type="e",
         unit="-",
         min=0.0,
-        max=4.0,
+        max=5.0,
         default="off",
         readonly=False,
-        values=("off", "dc", "sine", "square", "delay"),
+        values=("off", "dc", "sine", "square", "delay", "table"),
         meaning="active voltage law",
     ),
     ParamSpec(
@@ -505,6 +512,18 @@ PARAMS: tuple[ParamSpec, ...] = (
         readonly=False,
         values=(),
         meaning="telemetry rate, 0 = off (1000 / a whole number of ticks)",
+    ),
+    ParamSpec(
+        index=32,
+        name="table.phase_deg",
+        type="f",
+        unit="deg",
+        min=-360.0,
+        max=360.0,
+        default="0",
+        readonly=False,
+        values=(),
+        meaning="TABLE law phase phi: V = table(theta + phi) (upload: table begin)",
     ),
 )
 PARAM_BY_NAME: dict[str, ParamSpec] = {p.name: p for p in PARAMS}

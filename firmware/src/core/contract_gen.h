@@ -16,6 +16,8 @@ static const unsigned kProtocolVersion = 1u;
 static const uint32_t kTickUs = 1000u;  // the control tick
 static const float kHardLimitV = 3.0f;
 static const uint16_t kDelayMaxSamples = 2000;
+static const uint8_t kTableMaxPoints = 64;
+static const int16_t kTableLimitMv = 3000;
 
 enum class Mode : uint8_t {
   kOff = 0,  // 0 V, amplifier disabled
@@ -23,8 +25,9 @@ enum class Mode : uint8_t {
   kSine = 2,  // Eq. 10 on the magnet angle
   kSquare = 3,  // Eq. 11 on the magnet angle
   kDelay = 4,  // the paper's Eq. 13 on one sensor axis
+  kTable = 5,  // the uploaded table on the magnet angle, V = table(theta + phi)
 };
-static const uint8_t kModeCount = 5;
+static const uint8_t kModeCount = 6;
 
 enum class LockState : uint8_t {
   kNone = 0,  // no estimate (no samples, or a sensor fault)
@@ -56,6 +59,7 @@ enum class ErrorCode : uint8_t {
   kCrc = 6,  // E_CRC
   kTooLong = 7,  // E_TOOLONG
   kReadonly = 8,  // E_READONLY
+  kTable = 9,  // E_TABLE
 };
 
 struct SensorConfig {
@@ -89,6 +93,7 @@ struct LawConfig {
   uint8_t delay_axis;  // delay.axis [-] sensor axis thresholded
   uint8_t delay_invert;  // delay.invert [-] high when the axis is below its midpoint
   float latency_ms;  // phase.latency_ms [ms] predict theta this far ahead of the DAC edge (sensor->IPMC delay)
+  float table_phase_deg;  // table.phase_deg [deg] TABLE law phase phi: V = table(theta + phi) (upload: table begin)
 };
 
 // Two-point calibration of the DAC0 -> LM675 chain (code_a -> volts_a, code_b -> volts_b, measured at the IPMC terminals) and a soft limit.
@@ -129,6 +134,7 @@ struct Config {
   X(kSine, "sine", "sine.", "amplitude_v phase_deg offset_v") \
   X(kSquare, "square", "square.", "amplitude_v phase_deg duty") \
   X(kDelay, "delay", "delay.", "samples amplitude_v") \
+  X(kTable, "table", "table.", "phase_deg") \
 
 // X(enumerator, "name")
 #define MEESO_LOCK_STATES(X) \
@@ -157,6 +163,7 @@ struct Config {
   X(kCrc, "E_CRC") \
   X(kTooLong, "E_TOOLONG") \
   X(kReadonly, "E_READONLY") \
+  X(kTable, "E_TABLE") \
 
 // X(TickSnapshot member, kind, digits): the frame's fields after "T", in order
 #define MEESO_TELEMETRY_FIELDS(X) \
@@ -174,13 +181,13 @@ struct Config {
 
 // X(array identifier, count, "value name"...): the names of the enum parameters
 #define MEESO_PARAM_ENUMS(X) \
-  X(kEnumMode, 5, "off", "dc", "sine", "square", "delay") \
+  X(kEnumMode, 6, "off", "dc", "sine", "square", "delay", "table") \
   X(kEnumDelayAxis, 2, "x", "y") \
 
 // X("name", ParamType, "unit", min, max, enum names or NULL, enum count, ParamStore,
 //   Config member, read-only, default as a C value, default as a float, "meaning")
 #define MEESO_PARAMS(X) \
-  X("mode", kEnum, "-", 0.0f, 4.0f, kEnumMode, 5, kMode, mode, false, Mode::kOff, 0.0f, "active voltage law") \
+  X("mode", kEnum, "-", 0.0f, 5.0f, kEnumMode, 6, kMode, mode, false, Mode::kOff, 0.0f, "active voltage law") \
   X("dc.voltage_v", kFloat, "V", -3.0f, 3.0f, NULL, 0, kF32, law.dc_voltage_v, false, 0.0f, 0.0f, "DC law: constant volts") \
   X("sine.amplitude_v", kFloat, "V", 0.0f, 3.0f, NULL, 0, kF32, law.sine_amplitude_v, false, 3.0f, 3.0f, "Eq. 10 amplitude") \
   X("sine.phase_deg", kFloat, "deg", -360.0f, 360.0f, NULL, 0, kF32, law.sine_phase_deg, false, 0.0f, 0.0f, "Eq. 10 phase phi") \
@@ -212,5 +219,6 @@ struct Config {
   X("sup.stale_limit_ms", kInt, "ms", 2.0f, 1000.0f, NULL, 0, kU16, sup.stale_limit_ms, false, 20, 20.0f, "no fresh sample for longer -> sensor_stale fault") \
   X("sup.host_timeout_ms", kInt, "ms", 0.0f, 60000.0f, NULL, 0, kU16, sup.host_timeout_ms, false, 0, 0.0f, "0 = off; else mode OFF when the host is silent this long") \
   X("tele.rate_hz", kInt, "Hz", 0.0f, 1000.0f, NULL, 0, kTeleRate, tele.decimation, false, 0, 0.0f, "telemetry rate, 0 = off (1000 / a whole number of ticks)") \
+  X("table.phase_deg", kFloat, "deg", -360.0f, 360.0f, NULL, 0, kF32, law.table_phase_deg, false, 0.0f, 0.0f, "TABLE law phase phi: V = table(theta + phi) (upload: table begin)") \
 
 #endif  // MEESO_CORE_CONTRACT_GEN_H

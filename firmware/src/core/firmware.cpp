@@ -112,6 +112,7 @@ void Firmware::adopt_(const Config& next, bool clear_latched) {
 
 // A change posted by service() is adopted first, so the whole tick sees one config.
 inline void Firmware::adopt_pending_() {
+  tables_.adopt();  // a committed table runs from this tick on, whole
   if (mailbox_full_) {
     compiler_fence();
     adopt_(mailbox_, mailbox_clear_);
@@ -176,6 +177,7 @@ inline float Firmware::evaluate_law_(bool fresh, uint64_t now_us) {
                                        : t_sample - driver_.half_axis_us();
   in.now_us = static_cast<uint32_t>(now_us);
   in.sample_xy_us = driver_.xy_time_us();
+  in.table = &tables_;
   return laws_.evaluate(cfg_, in);
 }
 

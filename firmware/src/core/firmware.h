@@ -28,6 +28,7 @@
 #include "phase_tracker.h"
 #include "protocol.h"
 #include "supervisor.h"
+#include "table_store.h"
 #include "telemetry.h"
 #include "voltage_laws.h"
 
@@ -76,6 +77,7 @@ class Firmware : private CommandTarget {
   bool change_waiting() const { return mailbox_full_; }
   const Mlx90393Driver& driver() const { return driver_; }
   const PhaseTracker& tracker() const { return tracker_; }
+  const TableStore& table_store() const { return tables_; }
 
  private:
   // CommandTarget (used by the protocol in service()).
@@ -87,6 +89,7 @@ class Firmware : private CommandTarget {
   const char* port_name() const { return port_name_; }
   uint32_t link_bytes_per_s() const { return board_.link_bytes_per_s(); }
   void reset_after_reply() { reset_after_tx_ = true; }
+  TableStore& tables() { return tables_; }
 
   void adopt_(const Config& next, bool clear_latched);
   // The steps of tick(), in order.
@@ -107,6 +110,7 @@ class Firmware : private CommandTarget {
   Mlx90393Driver driver_;
   PhaseTracker tracker_;
   VoltageLaws laws_;
+  TableStore tables_;  // the TABLE law's two buffers (service uploads, the tick switches)
   OutputStage output_;
   Supervisor supervisor_;
   TelemetryQueue telemetry_;

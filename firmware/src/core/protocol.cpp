@@ -377,6 +377,193 @@ void cmd_stream(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   w.put_u32(tele_rate_for(cand.tele.decimation));
 }
 
+// ------------------------------------------------------------------ table --
+// `table begin|put|commit|get ...` upload and read back the TABLE law's table
+// (table_store.h); `table [phase_deg=..]` is the mode command.
+static const size_t kTableGetMax = 16;  // points per `table get` reply
+
+void put_table_head(TextWriter& w, const Table& tb) {
+  w.put(" points=");
+  w.put_u32(tb.points);
+  w.put(" crc=");
+  w.put_hex(tb.crc, 4);
+}
+
+bool table_busy(Reply& r, TableStore& ts) {
+  if (!ts.switch_pending()) return false;
+  r.err(ErrorCode::kBusy).put("previous table commit not applied yet, retry");
+  return true;
+}
+
+void table_not_open(Reply& r) {
+  r.err(ErrorCode::kTable).put("no upload open: table begin <points> first; table unchanged");
+}
+
+void cmd_table_begin(Reply& r, TableStore& ts, const Token* tok, size_t n) {
+  int32_t p;
+  if (n != 3 || !parse_int(tok[2].p, tok[2].n, &p)) {
+    r.err(ErrorCode::kArg).put("usage: table begin <points>");
+    return;
+  }
+  if (table_busy(r, ts)) return;
+  if (ts.begin(p < 0 ? 0u : static_cast<uint32_t>(p)) != TableResult::kOk) {
+    TextWriter& w = r.err(ErrorCode::kRange);
+    w.put("points=");
+    w.put_i32(p);
+    w.put(" allowed [1,");
+    w.put_u32(kTableMaxPoints);
+    w.put(']');
+    return;
+  }
+  TextWriter& w = r.ok("table begin");
+  w.put(" points=");
+  w.put_u32(ts.upload_points());
+}
+
+void cmd_table_put(Reply& r, TableStore& ts, const Token* tok, size_t n) {
+  int32_t index;
+  if (n < 4 || !parse_int(tok[2].p, tok[2].n, &index)) {
+    r.err(ErrorCode::kArg).put("usage: table put <index> <mv> [<mv> ...]");
+    return;
+  }
+  int32_t mv[kMaxTokens];
+  const uint32_t count = static_cast<uint32_t>(n - 3);
+  for (uint32_t k = 0; k < count; ++k) {
+    if (!parse_int(tok[3 + k].p, tok[3 + k].n, &mv[k])) {
+      TextWriter& w = r.err(ErrorCode::kArg);
+      w.put(tok[3 + k].p, tok[3 + k].n > 12 ? 12 : tok[3 + k].n);
+      w.put(" not an integer (millivolts)");
+      return;
+    }
+  }
+  if (table_busy(r, ts)) return;
+  uint32_t bad = 0;
+  const TableResult res =
+      ts.put(index < 0 ? 0xffffffffu : static_cast<uint32_t>(index), mv, count, &bad);
+  if (res == TableResult::kNotOpen) {
+    table_not_open(r);
+    return;
+  }
+  if (res == TableResult::kIndex) {
+    TextWriter& w = r.err(ErrorCode::kRange);
+    w.put("index=");
+    w.put_i32(index);
+    w.put(" count=");
+    w.put_u32(count);
+    w.put(" allowed points [0,");
+    w.put_u32(ts.upload_points());
+    w.put(')');
+    return;
+  }
+  if (res == TableResult::kValue) {
+    TextWriter& w = r.err(ErrorCode::kRange);
+    w.put("table[");
+    w.put_u32(bad);
+    w.put("]=");
+    w.put_i32(mv[bad - static_cast<uint32_t>(index)]);
+    w.put(" allowed [-");
+    w.put_u32(static_cast<uint32_t>(kTableLimitMv));
+    w.put(',');
+    w.put_u32(static_cast<uint32_t>(kTableLimitMv));
+    w.put("] mV; nothing written");
+    return;
+  }
+  TextWriter& w = r.ok("table put");
+  w.put(" index=");
+  w.put_i32(index);
+  w.put(" count=");
+  w.put_u32(count);
+  w.put(" written=");
+  w.put_u32(ts.points_written());
+  w.put('/');
+  w.put_u32(ts.upload_points());
+}
+
+void cmd_table_commit(Reply& r, TableStore& ts, const Token* tok, size_t n) {
+  uint16_t want;
+  if (n != 3 || !parse_hex16(tok[2].p, tok[2].n, &want)) {
+    r.err(ErrorCode::kArg).put("usage: table commit <crc: 4 hex digits>");
+    return;
+  }
+  if (table_busy(r, ts)) return;
+  const uint32_t written = ts.points_written();
+  const uint32_t points = ts.upload_points();
+  uint16_t staged = 0;
+  const TableResult res = ts.commit(want, &staged);
+  if (res == TableResult::kNotOpen) {
+    table_not_open(r);
+    return;
+  }
+  if (res == TableResult::kIncomplete) {
+    TextWriter& w = r.err(ErrorCode::kTable);
+    w.put("incomplete: written ");
+    w.put_u32(written);
+    w.put('/');
+    w.put_u32(points);
+    w.put("; table unchanged");
+    return;
+  }
+  if (res == TableResult::kCrcMismatch) {
+    TextWriter& w = r.err(ErrorCode::kTable);
+    w.put("crc=");
+    w.put_hex(want, 4);
+    w.put(" expected ");
+    w.put_hex(staged, 4);
+    w.put("; table unchanged");
+    return;
+  }
+  put_table_head(r.ok("table commit"), ts.accepted());
+}
+
+void cmd_table_get(Reply& r, TableStore& ts, const Token* tok, size_t n) {
+  int32_t index = 0;
+  if (n > 3 || (n == 3 && !parse_int(tok[2].p, tok[2].n, &index))) {
+    r.err(ErrorCode::kArg).put("usage: table get [<index>]");
+    return;
+  }
+  if (table_busy(r, ts)) return;
+  const Table& tb = ts.accepted();
+  if (index < 0 || index >= tb.points) {
+    TextWriter& w = r.err(ErrorCode::kRange);
+    w.put("index=");
+    w.put_i32(index);
+    w.put(" allowed [0,");
+    w.put_u32(tb.points);
+    w.put(')');
+    return;
+  }
+  TextWriter& w = r.ok("table get");
+  put_table_head(w, tb);
+  w.put(" index=");
+  w.put_i32(index);
+  w.put(" mv=");
+  const uint32_t end = static_cast<uint32_t>(index) + kTableGetMax < tb.points
+                           ? static_cast<uint32_t>(index) + kTableGetMax
+                           : tb.points;
+  for (uint32_t i = static_cast<uint32_t>(index); i < end; ++i) {
+    if (i != static_cast<uint32_t>(index)) w.put(',');
+    w.put_i32(tb.mv[i]);
+  }
+}
+
+// true: the line was a table sub-command (handled); false: the mode command.
+bool cmd_table_sub(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
+  if (n < 2) return false;
+  TableStore& ts = t.tables();
+  if (token_is(tok[1], "begin")) {
+    cmd_table_begin(r, ts, tok, n);
+  } else if (token_is(tok[1], "put")) {
+    cmd_table_put(r, ts, tok, n);
+  } else if (token_is(tok[1], "commit")) {
+    cmd_table_commit(r, ts, tok, n);
+  } else if (token_is(tok[1], "get")) {
+    cmd_table_get(r, ts, tok, n);
+  } else {
+    return false;
+  }
+  return true;
+}
+
 void cmd_status(Reply& r, CommandTarget& t) {
   StatusView s;
   t.status(&s);
@@ -407,6 +594,11 @@ void cmd_status(Reply& r, CommandTarget& t) {
   w.put_u32(s.samples);
   w.put(" tick=");
   w.put_u32(s.tick);
+  const Table& tb = t.tables().accepted();
+  w.put(" table_points=");
+  w.put_u32(tb.points);
+  w.put(" table_crc=");
+  w.put_hex(tb.crc, 4);
 }
 
 void cmd_id(Reply& r, CommandTarget& t) {
@@ -423,6 +615,8 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put(MEESO_BOARD_NAME);
   w.put(" port=");
   w.put(t.port_name());
+  w.put(" table_crc=");
+  w.put_hex(t.tables().accepted().crc, 4);
 }
 
 // "id status off dc sine square delay params ...": the mode commands from the contract.
@@ -434,6 +628,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   const Token& c = tok[0];
   for (size_t i = 0; i < sizeof kModes / sizeof kModes[0]; ++i) {
     if (token_is(c, kModes[i].command)) {
+      if (kModes[i].mode == Mode::kTable && cmd_table_sub(r, t, tok, n)) return;
       if (kModes[i].mode == Mode::kOff && n > 1) {
         r.err(ErrorCode::kArg).put("off takes no arguments");
         return;

@@ -11,6 +11,7 @@
 
 #include "config.h"
 #include "params.h"
+#include "table_store.h"
 #include "text_format.h"
 
 namespace meeso {
@@ -49,6 +50,8 @@ class CommandTarget {
   virtual uint32_t link_bytes_per_s() const = 0;
   // Reset the MCU once this reply has left (protocol `reset`).
   virtual void reset_after_reply() = 0;
+  // The TABLE law's tables (table begin/put/commit/get, and the CRC in status and id).
+  virtual TableStore& tables() = 0;
 
  protected:
   ~CommandTarget() {}

@@ -23,10 +23,9 @@
 #include <stddef.h>
 #include <stdint.h>
 
-namespace meeso {
+#include "contract_gen.h"  // kTableMaxPoints, kTableLimitMv
 
-static const uint8_t kTableMaxPoints = 64;
-static const int16_t kTableLimitMv = 3000;
+namespace meeso {
 
 struct Table {
   uint8_t points;                  // 1..kTableMaxPoints

@@ -1,5 +1,7 @@
 #include "voltage_laws.h"
 
+#include <stddef.h>
+
 #include "fastmath.h"
 
 namespace meeso {
@@ -62,8 +64,8 @@ void VoltageLaws::reset() {
   prev_t_us_ = 0;
   // Keys that no float has as its bits... NaN patterns are rejected by the
   // parameter table, and a stale key only costs one recomputation.
-  sine_phase_key_ = square_phase_key_ = duty_key_ = 0xffffffffu;
-  sine_phase_bam_ = square_phase_bam_ = duty_bam_ = 0;
+  sine_phase_key_ = square_phase_key_ = table_phase_key_ = duty_key_ = 0xffffffffu;
+  sine_phase_bam_ = square_phase_bam_ = table_phase_bam_ = duty_bam_ = 0;
   duty_full_ = false;
 }
 
@@ -170,6 +172,12 @@ float VoltageLaws::evaluate(const Config& cfg, const LawInputs& in) {
     }
     case Mode::kDelay:
       return delay_(cfg, in);
+    case Mode::kTable: {
+      if (!in.locked || in.table == NULL) return 0.0f;
+      const uint32_t x = rad_to_bam(in.theta_rad) +
+                         phase_bam_(cfg.law.table_phase_deg, &table_phase_key_, &table_phase_bam_);
+      return in.table->volts_at(x);
+    }
     case Mode::kOff:
     default:
       return 0.0f;

@@ -20,7 +20,9 @@
 //          tick now + 1 - k, so the output flips at the first DAC edge at or
 //          after crossing + k Ts (within one tick of Eq. 13) whenever the
 //          crossing is known before that edge (k > the sensor latency).
-// SINE and SQUARE give 0 V until the tracker is locked; DELAY gives 0 V until
+//   TABLE  the running table of table_store.h at theta + phi (linear between
+//          its points, wrapping), phi = table.phase_deg
+// SINE, SQUARE and TABLE give 0 V until the tracker is locked; DELAY gives 0 V until
 // k ticks with a sample have been pushed since reset(), and restarts (0 V
 // for k ticks) when the samples stop (have_sample false).
 //
@@ -33,6 +35,7 @@
 
 #include "config.h"
 #include "firmware_types.h"
+#include "table_store.h"
 
 namespace meeso {
 
@@ -46,6 +49,7 @@ struct LawInputs {
   uint32_t now_us;       // this tick's time, same clock; its code goes out at now + 1 tick
   uint32_t sample_xy_us;  // the sensor's X+Y measurement time (the driver's xy_time_us()):
                           // with a tick it is the regular time between two samples
+  const TableStore* table;  // TABLE: the tables (the running one is used); NULL gives 0 V
 };
 
 // k-tick delay line of bits (a bit per tick, not a float: 250 bytes for 2000).
@@ -89,6 +93,7 @@ class VoltageLaws {
   // Caches keyed by the float bit patterns of the configured values.
   uint32_t sine_phase_key_, sine_phase_bam_;
   uint32_t square_phase_key_, square_phase_bam_;
+  uint32_t table_phase_key_, table_phase_bam_;
   uint32_t duty_key_, duty_bam_;
   bool duty_full_;  // duty >= 1: high all turn (duty_bam_ cannot say 2^32)
 };
