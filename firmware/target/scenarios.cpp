@@ -118,6 +118,30 @@ const Event kProtocolMix[] = {
     {2602, EventKind::kCommand, "status", 0.0f, 0},
 };
 
+// TABLE: a 16-point sine-like table uploaded before the law is on, then, with
+// the law running, a bad put, an incomplete and a mismatched commit (refused,
+// nothing changes), a 5-point table switched in atomically, and readbacks.
+// CRCs: table_crc() of docs/protocol.md over these values.
+const Event kTable1Hz[] = {
+    MEESO_CAL_EVENTS,
+    {20, EventKind::kCommand, "table begin 16", 0.0f, 0},
+    {22, EventKind::kCommand, "table put 0 0 1072 1980 2587 2800 2587 1980 1072 0 -1072 -1980 -2587", 0.0f, 0},
+    {24, EventKind::kCommand, "table put 12 -2800 -2587 -1980 -1072", 0.0f, 0},
+    {26, EventKind::kCommand, "table commit BB0F", 0.0f, 0},
+    {40, EventKind::kCommand, "table phase_deg=90", 0.0f, 0},
+    {2500, EventKind::kCommand, "table begin 5", 0.0f, 0},
+    {2502, EventKind::kCommand, "table put 0 3000 -3000 3200 0 -750", 0.0f, 0},  // E_RANGE
+    {2504, EventKind::kCommand, "table put 0 3000 -3000 1500", 0.0f, 0},
+    {2506, EventKind::kCommand, "table commit 8BA9", 0.0f, 0},  // incomplete: E_TABLE
+    {2508, EventKind::kCommand, "table put 3 0 -750", 0.0f, 0},
+    {2510, EventKind::kCommand, "table commit 1234", 0.0f, 0},  // wrong CRC: E_TABLE
+    {2512, EventKind::kCommand, "status", 0.0f, 0},
+    {3500, EventKind::kCommand, "table commit 8BA9", 0.0f, 0},
+    {3502, EventKind::kCommand, "table get", 0.0f, 0},
+    {3504, EventKind::kCommand, "id", 0.0f, 0},
+    {4500, EventKind::kCommand, "table phase_deg=-45", 0.0f, 0},
+};
+
 #undef MEESO_CAL_EVENTS
 
 #define MEESO_N(a) static_cast<uint32_t>(sizeof(a) / sizeof(a[0]))
@@ -136,6 +160,7 @@ const Scenario kScenarios[] = {
     {"unplug", 6000, 17, 1.0f, 8.0f, kUnplug, MEESO_N(kUnplug), 2},
     {"bus_faults", 7500, 18, 1.5f, 8.0f, kBusFaults, MEESO_N(kBusFaults), 1000},
     {"protocol_mix", 3000, 19, 2.0f, 8.0f, kProtocolMix, MEESO_N(kProtocolMix), 2},
+    {"table_1hz", 6000, 20, 1.0f, 8.0f, kTable1Hz, MEESO_N(kTable1Hz), 1000},
 };
 
 }  // namespace
