@@ -23,7 +23,7 @@ from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
 from .params import DEFAULT, SimParams
 from .sensor import Calibration, SensorGeometry, default_calibration
-from .table_law import check_table_mv, table_volts
+from .table_law import check_table_mv, table_volts, upload_commands
 
 Array = npt.NDArray[np.float64]
 MODES = contract.MODES  # the firmware's modes (the contract)
@@ -65,7 +65,13 @@ class LawSpec:
                 f"square amplitude_v={self.amplitude_v:g} phase_deg={self.phase_deg:g} "
                 f"duty={self.duty:g}"
             )
+        if self.mode == "table":
+            return f"table phase_deg={self.phase_deg:g}"
         return f"delay samples={self.delay_samples:d} amplitude_v={self.amplitude_v:g}"
+
+    def setup_commands(self) -> list[str]:
+        """Lines a host sends before the run (the TABLE law's table upload), else none."""
+        return upload_commands(self.table_mv) if self.mode == "table" else []
 
 
 @dataclass(frozen=True)
@@ -210,6 +216,8 @@ def run_firmware(
             sess = ProtocolSession(fw, _held(pre))
             for name, value in cal.as_params().items():
                 sess.send(f"set {name} {value:.9g}")
+            for line in spec.setup_commands():  # a table is uploaded before the run
+                sess.send(line)
             if sess.tick < n_pre:
                 fw.run(pre[sess.tick :])
             # the mode is still OFF here: this code and 0 V are what hold before t = 0
