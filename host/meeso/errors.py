@@ -15,6 +15,10 @@ class MeesoError(Exception):
     """Base class of every meeso error."""
 
 
+class TableMismatchError(MeesoError):
+    """The table the device reads back is not the one uploaded (CRC or values)."""
+
+
 class UsageError(MeesoError):
     """The caller asked for something that cannot be done as asked."""
 
@@ -194,6 +198,13 @@ class ReadOnlyError(DeviceError):
     CODE = contract.E_READONLY
 
 
+class TableUploadError(DeviceError):
+    """E_TABLE: a table upload was refused (none open, incomplete, CRC differs); the
+    running table is unchanged."""
+
+    CODE = contract.E_TABLE
+
+
 DEVICE_ERRORS: dict[int, type[DeviceError]] = {
     cls.CODE: cls
     for cls in (
@@ -205,6 +216,7 @@ DEVICE_ERRORS: dict[int, type[DeviceError]] = {
         RequestCrcError,
         LineTooLongError,
         ReadOnlyError,
+        TableUploadError,
     )
 }
 

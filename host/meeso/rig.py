@@ -16,12 +16,19 @@ import logging
 import queue
 import threading
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from types import TracebackType
 
 from . import contract
-from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
+from .errors import (
+    DeviceError,
+    MalformedLine,
+    ProtocolMismatchError,
+    ReplyTimeout,
+    TableMismatchError,
+    UsageError,
+)
 from .protocol import (
     PROTO_VERSION,
     Client,
@@ -32,6 +39,7 @@ from .protocol import (
     format_value,
     parse_value,
 )
+from .table_law import check_table_mv, table_crc, upload_commands
 from .transport import Transport
 
 log = logging.getLogger(__name__)
@@ -86,6 +94,19 @@ class ParamInfo:
     default: str | None = None
     readonly: bool | None = None
     meaning: str = ""
+
+
+@dataclass(frozen=True)
+class TableInfo:
+    """A TABLE-law table as the device holds it."""
+
+    points: int
+    crc: int  # docs/protocol.md: CRC-16/CCITT-FALSE over the count and the int16 points
+    table_mv: tuple[int, ...]
+
+    @property
+    def volts(self) -> tuple[float, ...]:
+        return tuple(v / 1000.0 for v in self.table_mv)
 
 
 def _outcal_body(code_a: Value, volts_a: Value, code_b: Value, volts_b: Value) -> str:
@@ -310,7 +331,8 @@ class Rig:
                 self._reapply_done.notify_all()
 
     def _reapply_all(self) -> None:
-        for body in self.history:
+        # a table upload is remembered as its lines, one entry (begin ... commit)
+        for body in [line for entry in self.history for line in entry.split("\n")]:
             try:
                 self.request(body)
             except (DeviceError, ReplyTimeout, MalformedLine) as exc:
@@ -399,6 +421,49 @@ class Rig:
 
     def delay(self, samples: int | None = None, amplitude_v: float | None = None) -> Reply:
         return self._mode("delay", {"samples": samples, "amplitude_v": amplitude_v})
+
+    def table(self, volts: Sequence[float], phase_deg: float | None = None) -> TableInfo:
+        """Upload V(theta) as P = len(volts) points (1-64; point i at 360·i/P degrees of
+        theta + phase, linear between points, wrapping; rounded to whole mV, each within
+        ±3 V), check the device's CRC and readback, then switch to the TABLE law."""
+        mv = check_table_mv([round(float(v) * 1000.0) for v in volts])
+        info = self.upload_table(mv)
+        self.table_law(phase_deg)
+        return info
+
+    def table_law(self, phase_deg: float | None = None) -> Reply:
+        """Switch to the TABLE law (the table already on the device), phase left out: kept."""
+        return self._mode("table", {"phase_deg": phase_deg})
+
+    def upload_table(self, table_mv: Sequence[int]) -> TableInfo:
+        """Upload and commit a table (mV) without switching the law; the readback must equal
+        it, or TableMismatchError. A reset re-uploads it (history)."""
+        mv = check_table_mv(table_mv)
+        lines = upload_commands(mv)
+        for line in lines:
+            self.request(line)
+        got = self.read_table()
+        if got.table_mv != mv or got.crc != table_crc(mv):
+            raise TableMismatchError(
+                f"the device holds a table with CRC {got.crc:04X} ({len(got.table_mv)} points), "
+                f"not the uploaded one (CRC {table_crc(mv):04X}, {len(mv)} points)"
+            )
+        self._remember("table", "\n".join(lines))
+        return got
+
+    def read_table(self) -> TableInfo:
+        """The table as the device holds it (`table get`, 16 points a line)."""
+        first = self.request("table get 0")
+        points = first.get_int("points")
+        crc = first.get_hex("crc")
+        mv: list[int] = []
+        reply = first
+        while True:
+            mv += [int(v) for v in reply.text("mv").split(",") if v]
+            if len(mv) >= points:
+                break
+            reply = self.request(f"table get {len(mv)}")
+        return TableInfo(points=points, crc=crc, table_mv=tuple(mv[:points]))
 
     def params(self) -> list[ParamInfo]:
         count = self.request("params").get_int("count")

@@ -18,12 +18,12 @@ import numpy.typing as npt
 from meeso import contract
 from meeso.native import NO_REPLY_ADVICE, TICK_S, NativeFirmware
 from meeso.protocol import Client, PipeLink, Reply
+from meeso.table_law import check_table_mv, table_volts, upload_commands
 
 from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
 from .params import DEFAULT, SimParams
 from .sensor import Calibration, SensorGeometry, default_calibration
-from .table_law import check_table_mv, table_volts, upload_commands
 
 Array = npt.NDArray[np.float64]
 MODES = contract.MODES  # the firmware's modes (the contract)

@@ -95,7 +95,7 @@ def path_base(scenario: dict[str, Any] | Path | str) -> Path:
 
 def _table_of(fw: dict[str, Any], base: Path) -> tuple[int, ...]:
     """firmware.table_file (CSV angle_deg,volts, as `meeso table`) -> the table in mV."""
-    from .table_law import TableError, check_table_mv, load_table
+    from meeso.table_law import TableError, check_table_mv, load_table
 
     if fw.get("table_mv"):  # given inline (a filled-in scenario.json carries it too)
         try:

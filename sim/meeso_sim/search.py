@@ -31,12 +31,12 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from meeso.table_law import TABLE_LIMIT_MV, TABLE_POINTS_MAX, write_table_csv
 
 from .controllers import LawSpec
 from .executor import EXECUTORS, Executor, cpu_seconds, make_executor, run_trials
 from .metrics import crossing_times, mean_ci95, speed_at_x0
 from .params import DEFAULT, SimParams
-from .table_law import TABLE_LIMIT_MV, TABLE_POINTS_MAX, write_table_csv
 
 Array = npt.NDArray[np.float64]
 OBJECTIVES = ("speed_x0", "time_to_60mm")

@@ -10,9 +10,9 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 import numpy as np
+from meeso.table_law import table_volts
 
 from .controllers import ideal_volts
-from .table_law import table_volts
 
 if TYPE_CHECKING:
     from .search import SearchResult

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from meeso.table_law import load_table
 from meeso_sim.search import (
     fourier_table_mv,
     score_laws,
@@ -15,7 +16,6 @@ from meeso_sim.search import (
     verify,
     write_outputs,
 )
-from meeso_sim.table_law import load_table
 
 SQUARES = [f"square 3 V φ={p}°" for p in (0, 90, 180, 270)]
 

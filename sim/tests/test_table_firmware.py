@@ -5,6 +5,7 @@ the true angle; and a table holding the square law runs as fast as the square la
 from __future__ import annotations
 
 import numpy as np
+from meeso.table_law import square_table_mv
 from meeso_sim.actuator_chain import ActuatorChain
 from meeso_sim.controllers import LawSpec, run_firmware
 from meeso_sim.executor import run_trials, trial_seeds_for
@@ -12,7 +13,6 @@ from meeso_sim.magnet import FrequencySchedule
 from meeso_sim.metrics import speed_at_x0
 from meeso_sim.params import DEFAULT
 from meeso_sim.sensor import SensorGeometry
-from meeso_sim.table_law import square_table_mv
 
 T = np.arange(0.0, 6.0, 0.001)
 SCHED = FrequencySchedule(1.0)

@@ -7,12 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from meeso_sim.actuator_chain import ActuatorChain
-from meeso_sim.controllers import LawSpec, ideal_volts, run_ideal
-from meeso_sim.ipmc_cost import ipmc_cost
-from meeso_sim.magnet import FrequencySchedule
-from meeso_sim.params import DEFAULT
-from meeso_sim.table_law import (
+from meeso.table_law import (
     TableError,
     check_table_mv,
     load_table,
@@ -22,6 +17,11 @@ from meeso_sim.table_law import (
     table_volts,
     write_table_csv,
 )
+from meeso_sim.actuator_chain import ActuatorChain
+from meeso_sim.controllers import LawSpec, ideal_volts, run_ideal
+from meeso_sim.ipmc_cost import ipmc_cost
+from meeso_sim.magnet import FrequencySchedule
+from meeso_sim.params import DEFAULT
 
 DEG = math.pi / 180
 

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import ConnectionProblem, MeesoError, UsageError
-from . import bench, calib, device, record
+from . import bench, calib, device, record, table
 from .common import (
     EXIT_CONNECTION,
     EXIT_DEVICE,
@@ -28,6 +28,7 @@ examples:
   meeso ports                               list Arduino Due ports
   meeso info                                identify the board (auto-detected port)
   meeso square --amplitude 3 --phase 270    the paper's square law, phi = 3pi/2
+  meeso table law.csv --phase 0             any V(theta): upload a table and run it
   meeso delay --samples 250                 the paper's experiment (Eq. 13)
   meeso stream --duration 10 --rate 1000 --out run.csv --plot
   meeso calibrate sensor --revolutions 3
@@ -51,6 +52,7 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     common = common_options()
     device.add_parsers(sub, common)
+    table.add_parsers(sub, common)
     record.add_parsers(sub, common)
     calib.add_parsers(sub, common)
     bench.add_parsers(sub, common)

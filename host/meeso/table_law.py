@@ -26,11 +26,13 @@ from pathlib import Path
 import numpy as np
 import numpy.typing as npt
 
+from . import contract
+
 Array = npt.NDArray[np.float64]
 
-TABLE_POINTS_MAX = 64  # firmware capacity (docs/protocol.md)
+TABLE_POINTS_MAX = contract.TABLE_MAX_POINTS  # firmware capacity (the contract)
 TABLE_PUT_MAX = 12  # values per `table put` line (a request has at most 16 tokens, 120 bytes)
-TABLE_LIMIT_MV = 3000  # the IPMC never sees more than ±3 V (docs/safety.md)
+TABLE_LIMIT_MV = contract.TABLE_LIMIT_MV  # the IPMC never sees more than ±3 V (docs/safety.md)
 RESAMPLE_WARN_MV = 10.0  # `meeso table` warns beyond this change
 
 
