@@ -76,6 +76,10 @@ def run_task(task: BatchTask) -> TaskResult:
     # the 3-D model's keywords only when asked: run_batch takes them where it has that model
     model_kw: dict[str, Any] = {}
     if task.model != "reduced":
+        import inspect
+
+        if "model" not in inspect.signature(run_batch).parameters:
+            raise ValueError(f"model {task.model!r}: this build has only the reduced model")
         model_kw = {"model": task.model, "medium": task.medium}
     res = run_batch(
         list(task.laws),

@@ -34,7 +34,7 @@ import numpy.typing as npt
 from meeso.table_law import TABLE_LIMIT_MV, TABLE_POINTS_MAX, write_table_csv
 
 from .controllers import LawSpec
-from .executor import EXECUTORS, Executor, cpu_seconds, make_executor, run_trials
+from .executor import Executor, cpu_seconds, make_executor, run_trials
 from .metrics import crossing_times, mean_ci95, speed_at_x0
 from .params import DEFAULT, SimParams
 
@@ -432,52 +432,8 @@ def run(
     return res
 
 
-def main(argv: list[str] | None = None) -> int:
-    ap = argparse.ArgumentParser(prog="meeso sim search", description=__doc__.split("\n\n")[0])
-    add_arguments(ap)
-    args = ap.parse_args(argv)
-    return run_from_args(args)
-
-
-def add_arguments(ap: argparse.ArgumentParser) -> None:
-    ap.add_argument("--model", choices=SEARCH_MODELS, default="reduced")
-    ap.add_argument("--objective", choices=OBJECTIVES, default="speed_x0")
-    ap.add_argument(
-        "--energy-weight",
-        type=float,
-        default=0.0,
-        metavar="W",
-        help="fitness cost per mJ/rev of IPMC energy (speed_x0: mm/s; time_to_60mm: s)",
-    )
-    ap.add_argument("--budget", type=int, default=200, help="law evaluations (default 200)")
-    ap.add_argument("--trials", type=int, default=10, help="trials per evaluation (default 10)")
-    ap.add_argument("--fresh-trials", type=int, default=30, help="trials of the final check")
-    ap.add_argument("--seed", type=int, default=1, help="base of every trial seed")
-    ap.add_argument(
-        "--verify-controller",
-        choices=("firmware", "ideal"),
-        default="firmware",
-        help="controller of the final check on fresh trials (default: the firmware, TABLE law)",
-    )
-    ap.add_argument("--out", required=True, metavar="DIR")
-    add_executor_arguments(ap)
-
-
-def add_executor_arguments(ap: argparse.ArgumentParser) -> None:
-    ap.add_argument("--executor", choices=EXECUTORS, default="local")
-    ap.add_argument(
-        "--scheduler",
-        metavar="ADDRESS",
-        help="Dask scheduler (tcp://host:8786; default $MEESO_DASK_SCHEDULER; local:N starts "
-        "an N-worker cluster on 127.0.0.1)",
-    )
-    ap.add_argument(
-        "--workers", type=int, help="local: processes (default: the CPU count); dask local:N"
-    )
-    ap.add_argument("--quiet", action="store_true", help="no progress output")
-
-
 def run_from_args(args: argparse.Namespace) -> int:
+    """`meeso sim search` (host/meeso/cli/bench.py defines its options)."""
     say = (lambda m: None) if args.quiet else (lambda m: print(m, file=sys.stderr))
     with make_executor(args.executor, scheduler=args.scheduler, workers=args.workers) as ex:
         res = run(
@@ -502,7 +458,3 @@ def run_from_args(args: argparse.Namespace) -> int:
         "pareto.png"
     )
     return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

@@ -77,17 +77,48 @@ def _floats(text: str) -> list[float]:
         raise argparse.ArgumentTypeError(f"{text!r}: expected numbers like -3,-2,0,2,3") from None
 
 
+def _executor(args: argparse.Namespace) -> Any:
+    """The executor of --executor/--scheduler/--workers (a context manager)."""
+    mod = _sim("executor")
+    try:
+        return mod.make_executor(args.executor, scheduler=args.scheduler, workers=args.workers)
+    except (ValueError, RuntimeError) as exc:
+        raise UsageError(str(exc)) from exc
+
+
+def _table_of(args: argparse.Namespace) -> tuple[int, ...] | None:
+    if args.scheme != "table":
+        if args.table_file:
+            raise UsageError("--table-file goes with --scheme table")
+        return None
+    if not args.table_file:
+        raise UsageError("--scheme table needs --table-file FILE.csv (angle_deg,volts)")
+    from ..table_law import TableError, load_table
+
+    try:
+        got = load_table(args.table_file)
+    except TableError as exc:
+        raise UsageError(str(exc)) from exc
+    if got.warning:
+        print(got.warning, file=sys.stderr)
+    return got.table_mv
+
+
 def cmd_sim_sweep(args: argparse.Namespace) -> int:
     mod = _sim("experiments")
-    result: dict[str, Any] = mod.sweep(
-        scheme=args.scheme,
-        values_v=args.values,
-        phases_deg=args.phases,
-        trials=args.trials,
-        controller=args.controller,
-        out_dir=Path(args.out),
-        progress=not args.quiet,
-    )
+    table_mv = _table_of(args)
+    with _executor(args) as ex:
+        result: dict[str, Any] = mod.sweep(
+            scheme=args.scheme,
+            values_v=args.values,
+            phases_deg=args.phases,
+            trials=args.trials,
+            controller=args.controller,
+            out_dir=Path(args.out),
+            progress=not args.quiet,
+            executor=ex,
+            table_mv=table_mv,
+        )
     lines = [f"wrote {Path(args.out) / 'results.json'}"]
     for sc in result.get("scenarios", []):
         sp = sc.get("speed_x0_mm_s", {})
@@ -100,9 +131,20 @@ def cmd_sim_sweep(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def cmd_sim_search(args: argparse.Namespace) -> int:
+    mod = _sim("search")
+    try:
+        return int(mod.run_from_args(args))
+    except ValueError as exc:
+        raise UsageError(str(exc)) from exc
+
+
 def cmd_sim_table1(args: argparse.Namespace) -> int:
     mod = _sim("experiments")
-    table = mod.table1(trials=args.trials, out_dir=Path(args.out), progress=not args.quiet)
+    with _executor(args) as ex:
+        table = mod.table1(
+            trials=args.trials, out_dir=Path(args.out), progress=not args.quiet, executor=ex
+        )
     text = table.format()
     if args.json:
         data = table.as_dict() if hasattr(table, "as_dict") else {"table": text}
@@ -126,6 +168,49 @@ def cmd_flash(args: argparse.Namespace) -> int:
     )
     emit(args, {"port": port, "command": cmd}, f"flashed {port}")
     return EXIT_OK
+
+
+def _executor_arguments(p: argparse.ArgumentParser) -> None:
+    """--executor local|dask, --scheduler, --workers (docs/scaling.md)."""
+    p.add_argument(
+        "--executor",
+        choices=("local", "dask"),
+        default="local",
+        help="local: processes on this machine (default); dask: a dask.distributed cluster",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="Dask scheduler tcp://HOST:8786 (default $MEESO_DASK_SCHEDULER); local:N starts "
+        "an N-worker cluster on 127.0.0.1 for the run",
+    )
+    p.add_argument(
+        "--workers", type=int, metavar="N", help="local: processes (default: the CPU count)"
+    )
+
+
+def _search_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--model", choices=("reduced", "3d"), default="reduced")
+    p.add_argument("--objective", choices=("speed_x0", "time_to_60mm"), default="speed_x0")
+    p.add_argument(
+        "--energy-weight",
+        type=float,
+        default=0.0,
+        metavar="W",
+        help="fitness cost per mJ/rev of IPMC energy (in mm/s, or s for time_to_60mm)",
+    )
+    p.add_argument("--budget", type=int, default=200, help="law evaluations (default 200)")
+    p.add_argument("--trials", type=int, default=10, help="trials per evaluation (default 10)")
+    p.add_argument("--fresh-trials", type=int, default=30, help="trials of the final check")
+    p.add_argument("--seed", type=int, default=1, help="base of every trial seed")
+    p.add_argument(
+        "--verify-controller",
+        choices=("firmware", "ideal"),
+        default="firmware",
+        help="the final check on fresh trials: the firmware in the loop (TABLE law, default)",
+    )
+    p.add_argument("--out", required=True, metavar="DIR")
+    _executor_arguments(p)
 
 
 def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
@@ -175,24 +260,41 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     r.add_argument("--out", required=True, metavar="DIR")
     r.set_defaults(func=cmd_bench_run)
 
-    s = sub.add_parser("sim", help="simulator experiments (sweep, table1)")
-    ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1}")
+    s = sub.add_parser("sim", help="simulator experiments (sweep, table1, search)")
+    ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1,search}")
     w = ssub.add_parser(
         "sweep", parents=[common], help="speed vs distance for a law over values/phases (Fig. 4)"
     )
-    w.add_argument("--scheme", choices=("dc", "sine", "square"), default="dc")
+    w.add_argument("--scheme", choices=("dc", "sine", "square", "table"), default="dc")
+    w.add_argument(
+        "--table-file",
+        metavar="FILE.csv",
+        help="--scheme table: the law (angle_deg,volts, as `meeso table`); --phases its phases",
+    )
     w.add_argument("--values", type=_floats, metavar="V,V,..", help="volts (default: the paper's)")
     w.add_argument("--phases", type=_floats, metavar="DEG,..", help="phases (sine/square)")
     w.add_argument("--trials", type=int, default=30)
     w.add_argument("--controller", choices=("ideal", "firmware"), default="ideal")
     w.add_argument("--out", required=True, metavar="DIR")
+    _executor_arguments(w)
     w.set_defaults(func=cmd_sim_sweep)
     t = ssub.add_parser(
         "table1", parents=[common], help="the paper's Table 1 with the firmware in the loop"
     )
     t.add_argument("--trials", type=int, default=30)
     t.add_argument("--out", required=True, metavar="DIR")
+    _executor_arguments(t)
     t.set_defaults(func=cmd_sim_table1)
+    q = ssub.add_parser(
+        "search",
+        parents=[common],
+        help="CMA-ES search for the fastest law V(theta), re-checked with the firmware",
+        description="Searches a clipped Fourier law on the TABLE law's 64 points; writes "
+        "DIR/best.csv (uploadable with `meeso table`), history.json and plots "
+        "(docs/simulation.md).",
+    )
+    _search_arguments(q)
+    q.set_defaults(func=cmd_sim_search)
 
     f = sub.add_parser(
         "flash",
