@@ -95,9 +95,21 @@ def plot_pareto(res: SearchResult, path: Path) -> Path:
         [x.score.objective for x in front],
         "-o",
         color="k",
-        ms=4,
+        ms=6,
+        mfc="none",
         lw=1.5,
-        label="Pareto front",
+        zorder=5,
+        label=f"Pareto front, {len(front)} point{'s' if len(front) != 1 else ''}",
+    )
+    b = res.best
+    ax.plot(
+        b.score.energy_mj_per_rev,
+        b.score.objective,
+        "*",
+        color="crimson",
+        ms=12,
+        zorder=6,
+        label="best law",
     )
     for k, b in enumerate(res.baselines):
         ax.plot(b.score.energy_mj_per_rev, b.score.objective, "s", color=f"C{k}", label=b.name)
