@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "crc16.h"
-#include "firmware_types.h"
 #include "version.h"
 
 namespace meeso {
@@ -619,7 +618,7 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put_hex(t.tables().accepted().crc, 4);
 }
 
-// "id status off dc sine square delay params ...": the mode commands from the contract.
+// id, status, the mode commands (from the contract), then the other commands.
 #define MEESO_X(id, name, prefix, keys) name " "
 const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset help";
 #undef MEESO_X
