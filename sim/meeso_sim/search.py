@@ -25,7 +25,7 @@ import json
 import sys
 import time
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +37,7 @@ from .controllers import LawSpec
 from .executor import Executor, cpu_seconds, make_executor, run_trials
 from .metrics import crossing_times, mean_ci95, speed_at_x0
 from .params import DEFAULT, SimParams
+from .search_result import Evaluation, Score, SearchResult
 
 Array = npt.NDArray[np.float64]
 OBJECTIVES = ("speed_x0", "time_to_60mm")
@@ -77,27 +78,6 @@ def baselines() -> list[tuple[str, LawSpec]]:
 
 
 # ----------------------------------------------------------------- evaluation --
-@dataclass
-class Score:
-    """One law on a set of trials."""
-
-    speed_mm_s: dict[str, Any]  # mean_ci95 of the speed at x = 0
-    time_to_60mm_s: dict[str, Any]
-    energy_mj_per_rev: float
-    active_s_per_rev: float
-    objective: float  # the objective's value (speed: mm/s, time: s), penalties included
-    fitness: float  # what CMA-ES minimises
-
-    def brief(self) -> str:
-        sp = self.speed_mm_s
-        ci = "" if sp["ci95"] is None else f" ± {sp['ci95']:.3f}"
-        mean = float("nan") if sp["mean"] is None else sp["mean"]
-        return (
-            f"speed {mean:.3f}{ci} mm/s ({sp['n']} trials), IPMC {self.energy_mj_per_rev:.1f} "
-            f"mJ/rev, {self.active_s_per_rev:.2f} s/rev above 1 V"
-        )
-
-
 def score_laws(
     laws: Sequence[LawSpec],
     seeds: Sequence[int],
@@ -152,73 +132,6 @@ def score_laws(
             )
         )
     return out
-
-
-# --------------------------------------------------------------------- search --
-@dataclass
-class Evaluation:
-    index: int
-    generation: int  # -1: a baseline, not a search point
-    name: str
-    coeffs_v: list[float] | None
-    table_mv: list[int] | None
-    trial_seeds: list[int]
-    score: Score
-
-
-@dataclass
-class SearchResult:
-    objective: str
-    energy_weight: float
-    model: str
-    budget: int
-    trials: int
-    seed: int
-    evaluations: list[Evaluation] = field(default_factory=list)
-    baselines: list[Evaluation] = field(default_factory=list)
-    verification: list[dict[str, Any]] = field(default_factory=list)
-    wall_s: float = 0.0
-    cpu_s: float = 0.0
-    duration_s: float = 0.0  # simulated time of each trial
-
-    @property
-    def best(self) -> Evaluation:
-        return min(self.evaluations, key=lambda e: e.score.fitness)
-
-    def pareto(self) -> list[Evaluation]:
-        """Non-dominated search points: no other is both better on the objective and cheaper."""
-        pts = self.evaluations + self.baselines
-        sign = -1.0 if self.objective == "speed_x0" else 1.0  # lower is better after sign
-
-        def better(a: Evaluation, b: Evaluation) -> bool:  # a dominates b
-            oa, ob = sign * a.score.objective, sign * b.score.objective
-            ea, eb = a.score.energy_mj_per_rev, b.score.energy_mj_per_rev
-            return oa <= ob and ea <= eb and (oa < ob or ea < eb)
-
-        front = [p for p in pts if not any(better(q, p) for q in pts)]
-        return sorted(front, key=lambda e: e.score.energy_mj_per_rev)
-
-    def as_dict(self) -> dict[str, Any]:
-        d = {
-            "objective": self.objective,
-            "energy_weight": self.energy_weight,
-            "model": self.model,
-            "budget": self.budget,
-            "trials": self.trials,
-            "seed": self.seed,
-            "duration_s": self.duration_s,
-            "law": "V = clip(c0 + sum_k a_k cos k theta + b_k sin k theta, -3, 3) V on "
-            f"{TABLE_POINTS_MAX} table points; coeffs_v = [c0, a1, b1, ...]",
-            "optimiser": "CMA-ES (cma package)",
-            "wall_s": self.wall_s,
-            "cpu_s": self.cpu_s,
-            "best_index": self.best.index,
-            "pareto": [e.name for e in self.pareto()],
-            "evaluations": [asdict(e) for e in self.evaluations],
-            "baselines": [asdict(e) for e in self.baselines],
-            "verification": self.verification,
-        }
-        return d
 
 
 def _name(i: int) -> str:
@@ -366,7 +279,7 @@ def write_outputs(result: SearchResult, out_dir: Path) -> dict[str, Path]:
         "best": write_table_csv(out_dir / "best.csv", best.table_mv),
         "history": out_dir / "history.json",
         "convergence": plot_convergence(result, out_dir / "convergence.png"),
-        "best_law": plot_best_law(result, out_dir / "best_law.png"),
+        "best_law": plot_best_law(result, out_dir / "best_law.png", baselines()),
         "pareto": plot_pareto(result, out_dir / "pareto.png"),
     }
     paths["history"].write_text(json.dumps(result.as_dict(), indent=2, allow_nan=False))

@@ -2,8 +2,8 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -12,10 +12,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 from meeso.table_law import table_volts
 
-from .controllers import ideal_volts
-
-if TYPE_CHECKING:
-    from .search import SearchResult
+from .controllers import LawSpec, ideal_volts
+from .search_result import SearchResult
 
 _OBJ_LABEL = {
     "speed_x0": "speed at x = 0 (mm/s, mean of trials)",
@@ -54,9 +52,8 @@ def _best_square(res: SearchResult) -> int:
     return int(np.argmin([b.score.fitness for b in squares]))
 
 
-def plot_best_law(res: SearchResult, path: Path) -> Path:
-    from .search import baselines
-
+def plot_best_law(res: SearchResult, path: Path, laws: Sequence[tuple[str, LawSpec]]) -> Path:
+    """The best law against the baselines (`laws`, in res.baselines' order)."""
     fig, ax = plt.subplots(figsize=(6.4, 4.0), dpi=100)
     deg = np.linspace(0.0, 360.0, 721)
     th = np.deg2rad(deg)
@@ -65,7 +62,6 @@ def plot_best_law(res: SearchResult, path: Path) -> Path:
     ax.plot(deg, table_volts(best.table_mv, th, 0.0), color="k", lw=2.2, label="best law")
     pts = np.arange(len(best.table_mv)) * 360.0 / len(best.table_mv)
     ax.plot(pts, np.asarray(best.table_mv) / 1000.0, ".", color="k", ms=4)
-    laws = baselines()
     k_sq = 1 + _best_square(res)
     for k in (0, k_sq):
         name, law = laws[k]

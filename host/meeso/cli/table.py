@@ -8,8 +8,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ..device.rig import TableInfo
 from ..errors import UsageError
-from ..rig import TableInfo
 from ..table_law import TableError, grid_deg, load_table, table_volts
 from .common import EXIT_OK, connect, emit
 
