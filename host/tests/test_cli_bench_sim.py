@@ -4,6 +4,7 @@ tested whatever state the simulator is in)."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import signal
@@ -99,9 +100,14 @@ def fake_sim(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
         def format(self) -> str:
             return "TABLE-1-TEXT"
 
-    def table1(trials: int, out_dir: Path, progress: bool) -> Table1:
+    def table1(trials: int, out_dir: Path, progress: bool, executor: Any = None) -> Table1:
         calls["table1"] = (trials, out_dir, progress)
+        calls["executor"] = executor
         return Table1()
+
+    def make_executor(name: str, *, scheduler: str | None, workers: int | None) -> Any:
+        calls["make_executor"] = (name, scheduler, workers)
+        return contextlib.nullcontext("EXECUTOR")
 
     pkg = types.ModuleType("meeso_sim")
     scen = types.ModuleType("meeso_sim.scenario")
@@ -112,6 +118,9 @@ def fake_sim(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
     monkeypatch.setitem(sys.modules, "meeso_sim", pkg)
     monkeypatch.setitem(sys.modules, "meeso_sim.scenario", scen)
     monkeypatch.setitem(sys.modules, "meeso_sim.experiments", exp)
+    ex = types.ModuleType("meeso_sim.executor")
+    ex.make_executor = make_executor  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "meeso_sim.executor", ex)
     return calls
 
 
@@ -144,6 +153,8 @@ def test_sim_table1_front_end(fake_sim: dict[str, Any], cli_nobench: Cli, tmp_pa
     assert r.code == 0, r.err
     assert r.out.strip() == "TABLE-1-TEXT"
     assert fake_sim["table1"] == (5, tmp_path, True)
+    assert fake_sim["make_executor"] == ("local", None, None)  # the default executor
+    assert fake_sim["executor"] == "EXECUTOR"
 
 
 def test_sim_missing_is_a_clear_usage_error(

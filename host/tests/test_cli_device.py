@@ -111,8 +111,8 @@ def test_params_table(cli: Cli) -> None:
         "sine.phase_deg",
         "sine.offset_v",
     ]
-    assert names[-1] == "tele.rate_hz"
-    assert len(names) == 32
+    assert names[-1] == "table.phase_deg"  # added with the TABLE law, after tele.rate_hz
+    assert len(names) == 33
     by = {p["name"]: p for p in d}
     assert by["square.phase_deg"]["value"] == "270"
     assert by["delay.samples"]["min"] == "1" and by["delay.samples"]["max"] == "2000"

@@ -53,7 +53,7 @@ def test_stream_5s_at_1khz_has_no_gaps(cli: Cli, tmp_path: Path) -> None:
     for key in ("# fw=0.1.0", "# proto=1", "# boot=", "# host_start=", "# rate_hz=1000"):
         assert key in text
     assert "# param square.phase_deg=270" in text
-    assert sum(1 for h in header if h.startswith("# param ")) == 32
+    assert sum(1 for h in header if h.startswith("# param ")) == 33
     assert all(len(row) == len(COLUMNS) for row in rows)
 
 

@@ -65,7 +65,8 @@ def test_device_table_is_the_contract(cli: Cli, cli_nobench: Cli) -> None:
 
 def test_contract_knows_the_documented_facts() -> None:
     # Independent oracles (docs/protocol.md as first published), not copies of the contract.
-    assert contract.MODES == ("off", "dc", "sine", "square", "delay")
+    assert contract.MODES == ("off", "dc", "sine", "square", "delay", "table")  # + TABLE law
+    assert contract.E_TABLE == 9 and contract.TABLE_MAX_POINTS == 64
     assert contract.ERROR_NAMES[4] == "E_BUSY" and contract.E_BUSY == 4
     assert contract.FAULT_NAMES[0x01] == "sensor_nak" and contract.SENSOR_FAULT_MASK == 0x1F
     assert contract.LOCK_NAMES == ("none", "acquiring", "locked")
