@@ -6,11 +6,15 @@ and with the ideal controller over the whole 60 s. Figures are printed, not asse
 
 The 3D model (--models 3d): its real-time factor per core (one thread, simulated trial
 seconds per CPU second) and the full DC sweep (7 x 30 trials x 60 s simulated, no early stop,
-ideal controller, all threads) wall and CPU time (target <= 10 min on 2 cores)."""
+ideal controller, all threads) wall and CPU time (target <= 10 min on 2 cores).
+
+Executors: the same ideal reduced sweep on each executor (this process, local processes, a
+two-worker Dask LocalCluster on 127.0.0.1) with wall and CPU time and the speed-up."""
 
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import tempfile
 import time
@@ -18,6 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
+from .executor import DaskExecutor, Executor, LocalExecutor, cpu_seconds, local_cluster
 from .experiments import sweep
 
 
@@ -74,11 +79,41 @@ def bench_3d(trials: int) -> None:
     )
 
 
+def _executors(trials: int, out: Path) -> None:
+    """The ideal DC sweep on each executor: wall, CPU (this process + its workers), speed-up."""
+    runs: list[tuple[str, float, float, str]] = []
+
+    def timed(name: str, ex: Executor) -> None:
+        c0, t0 = cpu_seconds(), time.perf_counter()
+        res = sweep("dc", None, None, trials, "ideal", out / name, False, executor=ex)
+        wall, cpu = time.perf_counter() - t0, cpu_seconds() - c0
+        runs.append((name, wall, cpu, json.dumps(res["scenarios"])))
+
+    with LocalExecutor(1) as ex1:
+        timed("local, 1 process", ex1)
+    with LocalExecutor(2) as ex2:
+        timed("local, 2 processes", ex2)
+    cluster = local_cluster(2)
+    try:
+        with DaskExecutor(cluster.scheduler_address) as exd:
+            timed("dask LocalCluster, 2 workers", exd)
+    finally:
+        cluster.close()
+    base = runs[0][1]
+    for name, wall, cpu, rows in runs:
+        same = "identical results" if rows == runs[0][3] else "RESULTS DIFFER"
+        print(
+            f"sim bench: DC sweep x {trials} trials, ideal, {name:<28}: {wall:6.1f} s wall, "
+            f"{cpu:6.1f} s CPU, speed-up {base / wall:4.2f}x vs 1 process ({same})"
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--trials", type=int, default=30)
     ap.add_argument("--controllers", default="ideal,firmware")
     ap.add_argument("--models", default="reduced,3d")
+    ap.add_argument("--executor-trials", type=int, default=30, help="0: skip the executor part")
     args = ap.parse_args(argv)
     models = args.models.split(",")
     if "reduced" in models:
@@ -92,7 +127,7 @@ def main(argv: list[str] | None = None) -> int:
 def bench_reduced(args: argparse.Namespace) -> None:
     targets = {"ideal": 30.0, "firmware": 180.0}
     with tempfile.TemporaryDirectory(prefix="meeso-sim-bench-") as tmp:
-        for controller in args.controllers.split(","):
+        for controller in filter(None, args.controllers.split(",")):
             try:
                 wall, cpu, res = _one(controller, args.trials, Path(tmp))
             except RuntimeError as exc:
@@ -109,6 +144,8 @@ def bench_reduced(args: argparse.Namespace) -> None:
                 f"(target <= {targets.get(controller, 0):.0f} s); "
                 f"speed at x=0 mm/s: {speeds}"
             )
+        if args.executor_trials > 0:
+            _executors(args.executor_trials, Path(tmp))
 
 
 if __name__ == "__main__":

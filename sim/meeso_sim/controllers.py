@@ -18,6 +18,7 @@ import numpy.typing as npt
 from meeso import contract
 from meeso.device.protocol import Client, PipeLink, Reply
 from meeso.native import NO_REPLY_ADVICE, TICK_S, NativeFirmware
+from meeso.table_law import check_table_mv, table_volts, upload_commands
 
 from .actuator_chain import ActuatorChain
 from .magnet import FrequencySchedule
@@ -40,10 +41,13 @@ class LawSpec:
     phase_deg: float = 0.0
     duty: float = 0.5
     delay_samples: int = 250
+    table_mv: tuple[int, ...] = ()  # TABLE law points (table_law.py), phase in phase_deg
 
     def __post_init__(self) -> None:
         if self.mode not in MODES:
             raise ValueError(f"firmware mode {self.mode!r} is not one of {', '.join(MODES)}")
+        if self.mode == "table":
+            object.__setattr__(self, "table_mv", check_table_mv(self.table_mv))
 
     def command(self) -> str:
         """The protocol line that selects this law."""
@@ -61,7 +65,13 @@ class LawSpec:
                 f"square amplitude_v={self.amplitude_v:g} phase_deg={self.phase_deg:g} "
                 f"duty={self.duty:g}"
             )
+        if self.mode == "table":
+            return f"table phase_deg={self.phase_deg:g}"
         return f"delay samples={self.delay_samples:d} amplitude_v={self.amplitude_v:g}"
+
+    def setup_commands(self) -> list[str]:
+        """Lines a host sends before the run (the TABLE law's table upload), else none."""
+        return upload_commands(self.table_mv) if self.mode == "table" else []
 
 
 @dataclass(frozen=True)
@@ -83,6 +93,8 @@ def ideal_volts(
         return np.zeros_like(th)
     if spec.mode == "dc":
         return np.full_like(th, np.clip(spec.dc_voltage_v, -3.0, 3.0))
+    if spec.mode == "table":
+        return np.clip(table_volts(spec.table_mv, th, spec.phase_deg), -3.0, 3.0)
     ph = np.deg2rad(spec.phase_deg)
     if spec.mode == "sine":
         v = spec.amplitude_v * np.sin(th + ph) + spec.offset_v
@@ -204,6 +216,8 @@ def run_firmware(
             sess = ProtocolSession(fw, _held(pre))
             for name, value in cal.as_params().items():
                 sess.send(f"set {name} {value:.9g}")
+            for line in spec.setup_commands():  # a table is uploaded before the run
+                sess.send(line)
             if sess.tick < n_pre:
                 fw.run(pre[sess.tick :])
             # the mode is still OFF here: this code and 0 V are what hold before t = 0
