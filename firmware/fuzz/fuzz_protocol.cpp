@@ -4,7 +4,8 @@
 //   - the DAC takes the code computed in the previous tick;
 //   - that code's volts, under the calibration it was computed with, and the
 //     commanded volts are within +-3 V;
-//   - every device line carries a correct *crc and ends in \r\n.
+//   - every device line carries a correct *crc and ends in \r\n, and is printable
+//     ASCII before that (host bytes echoed in errors are escaped).
 // Sanitizers (ASan, UBSan) catch memory and arithmetic faults on the way.
 #include <math.h>
 #include <stdint.h>
@@ -41,6 +42,10 @@ struct LineCheck {
     uint16_t crc;
     if (!meeso::parse_hex16(line + len - 6, 4, &crc)) abort();
     if (crc != meeso::crc16_ccitt(line, len - 7)) abort();
+    for (size_t i = 0; i + 2 < len; ++i) {
+      const uint8_t b = static_cast<uint8_t>(line[i]);
+      if (b < 0x20 || b > 0x7E) abort();  // a raw control byte would reach a person's terminal
+    }
   }
 };
 

@@ -30,7 +30,18 @@ LineEvent LineReader::push(uint8_t byte) {
     if (len_ == 0) return LineEvent::kNone;
     return LineEvent::kLine;
   }
-  if (overflow_) return LineEvent::kNone;
+  if (byte == kKeyInterrupt || byte == kKeyKillLine) {
+    // Also ends an overlong line's swallowing: the person gave up on it.
+    len_ = 0;
+    overflow_ = false;
+    buf_[0] = '\0';
+    return LineEvent::kNone;
+  }
+  if (overflow_) return LineEvent::kNone;  // erasing cannot bring back what was cut
+  if (byte == kKeyBackspace || byte == kKeyDelete) {
+    if (len_ > 0) buf_[--len_] = '\0';
+    return LineEvent::kNone;
+  }
   if (len_ >= kMaxLineLen) {
     overflow_ = true;
     return LineEvent::kNone;

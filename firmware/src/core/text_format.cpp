@@ -202,7 +202,21 @@ void TextWriter::put(const char* s) {
 }
 
 void TextWriter::put(const char* s, size_t n) {
-  for (size_t i = 0; i < n; ++i) put(s[i]);
+  static const char kHex[] = "0123456789ABCDEF";
+  for (size_t i = 0; i < n; ++i) {
+    const uint8_t b = static_cast<uint8_t>(s[i]);
+    if (b == '\\') {
+      put('\\');
+      put('\\');
+    } else if (b < 0x20 || b >= 0x7F) {
+      put('\\');
+      put('x');
+      put(kHex[b >> 4]);
+      put(kHex[b & 0x0F]);
+    } else {
+      put(static_cast<char>(b));
+    }
+  }
 }
 
 void TextWriter::put_u64(uint64_t v) {

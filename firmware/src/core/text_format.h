@@ -40,6 +40,10 @@ class TextWriter {
   }
   void put(char c);
   void put(const char* s);
+  // Host text echoed in a reply (an unknown command, a bad value): bytes
+  // outside printable ASCII are written as \xNN and a backslash as \\, so a
+  // device line stays one printable line whatever the host sent and a person
+  // sees which byte it was ("pin\x08g", not a terminal's rendering of it).
   void put(const char* s, size_t n);
   void put_u32(uint32_t v);
   void put_i32(int32_t v);

@@ -1,0 +1,90 @@
+// A person at a serial terminal (picocom, miniterm): the keys they press
+// arrive as raw bytes. Line editing in the line reader, escaped echoes in the
+// replies, end to end through one VirtualDue.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "line_reader.h"
+#include "text_format.h"
+#include "vdue_harness.h"
+
+namespace {
+
+using meeso::LineEvent;
+using meeso::LineReader;
+using meeso_test::Harness;
+
+std::vector<std::string> lines_of(const std::string& bytes) {
+  LineReader r;
+  std::vector<std::string> out;
+  for (char c : bytes) {
+    if (r.push(static_cast<uint8_t>(c)) == LineEvent::kLine) out.push_back(std::string(r.data(), r.size()));
+  }
+  return out;
+}
+
+bool starts(const std::string& s, const std::string& p) { return s.compare(0, p.size(), p) == 0; }
+
+TEST(TerminalKeys, BackspaceAndDeleteRemoveTheLastByte) {
+  const std::vector<std::string> l = lines_of("pinh\bg\rstatux\x7fs\r");
+  ASSERT_EQ(2u, l.size());
+  EXPECT_EQ("ping", l[0]);
+  EXPECT_EQ("status", l[1]);
+}
+
+TEST(TerminalKeys, BackspaceOnAnEmptyLineDoesNothing) {
+  const std::vector<std::string> l = lines_of("\b\x7f\b\bid\r\x7f\r");
+  ASSERT_EQ(1u, l.size());  // the second line was erased to nothing: no request
+  EXPECT_EQ("id", l[0]);
+}
+
+TEST(TerminalKeys, CtrlCAndCtrlUDiscardTheLineWithoutSpoilingTheNext) {
+  const std::vector<std::string> l = lines_of("dc 3\x03" "ping\rset x\x15id\r");
+  ASSERT_EQ(2u, l.size());
+  EXPECT_EQ("ping", l[0]);
+  EXPECT_EQ("id", l[1]);
+}
+
+TEST(TerminalKeys, CtrlCEndsAnOverlongLineSoTheNextLineCounts) {
+  LineReader r;
+  int too_long = 0;
+  std::vector<std::string> got;
+  const std::string bytes = std::string(meeso::kMaxLineLen + 30, 'x') + "\x03" + "ping\n";
+  for (char c : bytes) {
+    const LineEvent e = r.push(static_cast<uint8_t>(c));
+    if (e == LineEvent::kTooLong) ++too_long;
+    if (e == LineEvent::kLine) got.push_back(std::string(r.data(), r.size()));
+  }
+  EXPECT_EQ(0, too_long);
+  ASSERT_EQ(1u, got.size());
+  EXPECT_EQ("ping", got[0]);
+}
+
+TEST(TerminalKeys, EchoedHostTextIsEscaped) {
+  char buf[64];
+  meeso::TextWriter w(buf, sizeof buf);
+  const char raw[] = {'p', 'i', 'n', '\x01', 'g', '\\', '\x1b', '\xe9'};
+  w.put(raw, sizeof raw);
+  EXPECT_EQ("pin\\x01g\\\\\\x1B\\xE9", std::string(w.data(), w.size()));
+}
+
+TEST(TerminalKeys, ATypedSessionOnTheDevice) {
+  Harness h;
+  h.step(2);
+  // Backspace (DEL, as picocom and miniterm send it) fixes a typo: the command runs.
+  EXPECT_TRUE(starts(h.request("pinh\x7fg"), "ok ping tick=")) << h.replies.back();
+  EXPECT_TRUE(starts(h.request("pinh\bg"), "ok ping tick=")) << h.replies.back();
+  // Ctrl-C gives up on "dc 3": nothing runs, no reply, the next line is clean.
+  const size_t before = h.replies.size();
+  h.send_raw("dc 3\x03");
+  h.step(5);
+  EXPECT_EQ(before, h.replies.size());
+  EXPECT_EQ("ok get mode=off", h.request("get mode"));
+  // A control byte that is no editing key is shown escaped in the error.
+  EXPECT_EQ("err 1 E_UNKNOWN pi\\x1Bng", h.request("pi\x1bng"));
+  EXPECT_EQ("err 1 E_UNKNOWN frobnicate", h.request("frobnicate"));
+}
+
+}  // namespace
