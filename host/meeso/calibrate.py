@@ -154,7 +154,7 @@ def calibrate_output(
     (from `measured` or `ask`), then write out.cal_* in one `outcal` and leave the
     output OFF."""
     if measured is None and ask is None:
-        raise UsageError("give the measured volts (--measured V1,V2) or run interactively")
+        raise UsageError("give the measured volts (--measured=V1,V2) or run interactively")
     codes: list[int] = []
     volts: list[float] = []
     try:

@@ -10,7 +10,6 @@ rig, choosing a law is the researcher's decision.
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
 from typing import Any
@@ -37,17 +36,16 @@ def _rig_demo(out_dir: Path) -> list[Path]:
 
 
 def _table1_figure(table: Any, paper: dict[str, dict[str, tuple[float, float]]], out: Path) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+
+    from .notebook_figures import legend_outside, save
 
     methods = list(paper)
     dists = ["20", "40", "60"]
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4), sharey=True, constrained_layout=True)
+    fig, axes = plt.subplots(1, 2, figsize=(11, 4), sharey=True, layout="constrained")
     for ax, title, get in (
-        (axes[0], f"simulated ({table.trials} trials, firmware in the loop)", table.row),
-        (axes[1], "paper, experiment (Table 1)", None),
+        (axes[0], f"simulated: {table.trials} trials, firmware in the loop", table.row),
+        (axes[1], "the paper's rig experiment (its Table 1)", None),
     ):
         for i, m in enumerate(methods):
             means, cis = [], []
@@ -62,44 +60,17 @@ def _table1_figure(table: Any, paper: dict[str, dict[str, tuple[float, float]]],
             xs = [j + (i - 1) * 0.27 for j in range(len(dists))]
             ax.bar(xs, means, width=0.25, yerr=cis, capsize=3, label=m)
         ax.set_xticks(range(len(dists)), [f"{d} mm" for d in dists])
+        ax.set_xlabel("distance from the magnet's foot point (mm)")
         ax.set_title(title, fontsize=10)
-    axes[0].set_ylabel("time to reach distance (s), mean ± 95% CI")
-    axes[0].legend()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
-    return out
-
-
-def _trace_figure(trace_csv: Path, out: Path, window_s: float = 3.0) -> Path:
-    import math
-
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    cols: dict[str, list[float]] = {}
-    with trace_csv.open() as f:
-        for row in csv.DictReader(f):
-            for k, v in row.items():
-                cols.setdefault(k, []).append(float(v))
-    t = cols["t_s"]
-    n = sum(1 for x in t if x <= window_s)
-    # Eq. 11 with phi = 3pi/2 on the true magnet angle: what the DELAY law should equal at 1 Hz
-    ref = [3.0 if math.sin(a + 1.5 * math.pi) >= 0 else 0.0 for a in cols["magnet_angle_rad"]]
-    fig, axes = plt.subplots(3, 1, figsize=(9, 7), constrained_layout=True)
-    axes[0].plot(t[:n], cols["by_ut"][:n], lw=0.8, label="by_ut (true field at the sensor)")
-    axes[0].set_ylabel("uT")
-    axes[0].legend(loc="upper right")
-    axes[1].plot(t[:n], cols["v_act_v"][:n], lw=1.0, label="v_act_v (firmware DELAY law, k=250)")
-    axes[1].plot(t[:n], ref[:n], lw=0.8, ls="--", label="Eq. 11, phi = 3pi/2")
-    axes[1].set_ylabel("V")
-    axes[1].legend(loc="upper right")
-    axes[2].plot(t, cols["robot_x_mm"], lw=0.8)
-    axes[2].set_ylabel("robot_x_mm")
-    axes[2].set_xlabel("t_s")
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+        ax.grid(axis="y", alpha=0.3)
+    axes[0].set_ylabel("time to reach the distance (s)")
+    legend_outside(axes[1], title="mean ± 95 % CI")
+    fig.suptitle(
+        "Table 1: time to 20/40/60 mm, No Act. (off) / DC Act. (dc 3 V) / SQW Act. "
+        "(delay samples=250, 3 V)",
+        fontsize=10,
+    )
+    save(fig, out)
     return out
 
 
@@ -114,7 +85,9 @@ def _bench_demo(out_dir: Path, trials: int) -> list[Path]:
     scenario = Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "delay_law_1hz.json"
     _say(f"running {scenario.name}: the DELAY law at 1 Hz with the firmware in the loop")
     trace = run_scenario(scenario, out_dir / "delay_law_1hz", progress=True)
-    fig2 = _trace_figure(trace, out_dir / "delay_law_1hz.png")
+    from .plot import plot_trace
+
+    fig2 = plot_trace(trace, out_dir / "delay_law_1hz.png")
     return [out_dir / "table1.txt", out_dir / "table1.json", fig1, trace, fig2]
 
 

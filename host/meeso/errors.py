@@ -43,10 +43,10 @@ class NoBoardError(ConnectionProblem):
 
 
 class SeveralBoardsError(ConnectionProblem):
-    def __init__(self, devices: Sequence[str]) -> None:
+    def __init__(self, devices: Sequence[str], what: str = "Arduino Due boards") -> None:
         self.devices = list(devices)
         listing = ", ".join(self.devices)
-        super().__init__(f"several Arduino Due boards found: {listing}; pass --port to pick one")
+        super().__init__(f"several {what} found: {listing}; pass --port to pick one")
 
 
 class PortBusyError(ConnectionProblem):

@@ -78,6 +78,8 @@ class CallableSource:
 
 def calibration_params(source: object) -> dict[str, float] | None:
     """The source's geometric calibration as cal.* parameters, if it knows one."""
+    if isinstance(source, SteeredMagnet):
+        source = source.source
     fn = getattr(source, "calibration_params", None)
     if callable(fn):
         return dict(fn())
@@ -113,3 +115,53 @@ def load_source(name: str) -> FieldSource:
                 return as_source(factory())
         return as_source(bench_model)  # a module with field_at/magnet_angle_rad
     raise UsageError(f"unknown field source {name!r}; use 'dipole' or 'sim'")
+
+
+class SteeredMagnet:
+    """A source whose magnet can be stopped, held at an angle or re-timed while the bench runs.
+
+    The wrapped source turns at a constant base frequency (the bench's sources
+    do: 1 Hz); its field at magnet angle a is its field at the time it reaches
+    a. So the wrapper maps bench time t to the source's own time tau(t),
+    piecewise linear: rate hz/base_hz, 0 while held. The true angle reported to
+    tests stays the angle the sensor sees.
+    """
+
+    def __init__(self, source: FieldSource, *, hz: float | None = None) -> None:
+        self.source = source
+        a0 = source.magnet_angle_rad(0.0)
+        self.base_hz = (source.magnet_angle_rad(1.0) - a0) / (2.0 * math.pi)
+        if not math.isfinite(self.base_hz) or abs(self.base_hz) < 1e-9:
+            raise UsageError("this field source's magnet does not turn; it cannot be steered")
+        self._angle0_rad = a0
+        self._segments: list[tuple[float, float, float]] = [(0.0, 0.0, 1.0)]  # t, tau, rate
+        self.hz = self.base_hz
+        if hz is not None:
+            self.set(0.0, hz=hz)
+
+    def _tau(self, t_s: float) -> float:
+        t0, tau0, rate = self._segments[0]
+        for seg in self._segments:
+            if t_s >= seg[0]:
+                t0, tau0, rate = seg
+        return tau0 + (t_s - t0) * rate
+
+    def set(self, t_s: float, *, hz: float | None = None, angle_deg: float | None = None) -> None:
+        """From bench time t_s on: turn at hz (0 holds still), starting from angle_deg if given."""
+        tau = self._tau(t_s)
+        if angle_deg is not None:
+            # the source time at which it reaches angle_deg (mod one turn, nearest ahead)
+            tau = (math.radians(angle_deg) - self._angle0_rad) / (2.0 * math.pi * self.base_hz)
+        if hz is not None:
+            self.hz = hz
+        self._segments = [s for s in self._segments if s[0] < t_s]
+        self._segments.append((t_s, tau, self.hz / self.base_hz))
+
+    def angle_deg(self, t_s: float) -> float:
+        return math.degrees(self.magnet_angle_rad(t_s)) % 360.0
+
+    def magnet_angle_rad(self, t_s: float) -> float:
+        return self.source.magnet_angle_rad(self._tau(t_s))
+
+    def field_at(self, t_s: float) -> FieldTuple:
+        return self.source.field_at(self._tau(t_s))

@@ -34,7 +34,14 @@ from typing import Any, TypeVar
 
 import numpy as np
 
-from .field_sources import FieldSource, FieldTuple, as_source, calibration_params, load_source
+from .field_sources import (
+    FieldSource,
+    FieldTuple,
+    SteeredMagnet,
+    as_source,
+    calibration_params,
+    load_source,
+)
 from .native import NativeFirmware, NativeState
 
 T = TypeVar("T")
@@ -132,6 +139,20 @@ class VirtualBench:
             self._boot_tick = self.ticks - self.fw.get_state().tick
 
         self.call(press)
+
+    def set_magnet(
+        self, hz: float | None = None, angle_deg: float | None = None
+    ) -> dict[str, float]:
+        """Stop, hold at an angle or re-time the magnet now (a SteeredMagnet source only)."""
+        steer = self.source
+        if not isinstance(steer, SteeredMagnet):
+            raise RuntimeError("this bench's magnet cannot be steered (start it with meeso bench)")
+
+        def apply() -> dict[str, float]:
+            steer.set(self.sim_time_s, hz=hz, angle_deg=angle_deg)
+            return {"hz": steer.hz, "angle_deg": steer.angle_deg(self.sim_time_s)}
+
+        return self.call(apply)
 
     def state(self) -> NativeState:
         return self.call(self.fw.get_state)
@@ -277,6 +298,13 @@ def _handle_control(bench: VirtualBench, request: dict[str, Any]) -> dict[str, A
         return {"ok": True}
     if cmd == "state":
         return {"ok": True, "state": bench.state().__dict__}
+    if cmd == "magnet":
+        hz = request.get("hz")
+        angle = request.get("angle_deg")
+        got = bench.set_magnet(
+            None if hz is None else float(hz), None if angle is None else float(angle)
+        )
+        return {"ok": True, **got}
     if cmd == "port":
         return {"ok": True, "port": bench.port}
     return {"ok": False, "error": f"unknown control command {cmd!r}"}
@@ -383,8 +411,13 @@ def run_bench_process(
     announce: bool = True,
     calibrated: bool = False,
     json_out: bool = False,
+    magnet_hz: float | None = None,
+    magnet_angle_deg: float | None = None,
 ) -> int:
-    bench = VirtualBench(load_source(source), seed=seed, link_path=link)
+    steered = SteeredMagnet(load_source(source), hz=magnet_hz)
+    if magnet_angle_deg is not None:
+        steered.set(0.0, angle_deg=magnet_angle_deg)
+    bench = VirtualBench(steered, seed=seed, link_path=link)
     if calibrated and not bench.calibrate_from_source():
         print(f"note: the {source!r} field source has no calibration to load", file=sys.stderr)
     if control:

@@ -87,7 +87,9 @@ def fake_sim(monkeypatch: pytest.MonkeyPatch) -> dict[str, Any]:
     def run_scenario(scenario: Any, out_dir: Path, progress: bool) -> Path:
         calls["run_scenario"] = (scenario, out_dir, progress)
         out_dir.mkdir(parents=True, exist_ok=True)
-        (out_dir / "trace.csv").write_text("t_s\n")
+        header = "t_s,magnet_angle_rad,bx_ut,by_ut,bz_ut,v_cmd_v,v_act_v,robot_x_mm\n"
+        rows = "".join(f"{i / 1000},{i / 100},1,2,3,0,0,{i / 10}\n" for i in range(10))
+        (out_dir / "trace.csv").write_text(header + rows)
         return out_dir / "trace.csv"
 
     def sweep(**kw: Any) -> dict[str, Any]:
@@ -122,6 +124,7 @@ def test_bench_run_front_end(fake_sim: dict[str, Any], cli_nobench: Cli, tmp_pat
                     port=False)  # fmt: skip
     assert r.code == 0, r.err
     assert r.json()["trace"].endswith("trace.csv")
+    assert (tmp_path / "o" / "trace.png").stat().st_size > 0  # the plot beside the trace
     assert fake_sim["run_scenario"] == (scenario, tmp_path / "o", False)
     r = cli_nobench("bench", "run", str(tmp_path / "missing.json"), "--out", "x", port=False)
     assert r.code == 2 and "does not exist" in r.err

@@ -78,13 +78,19 @@ def _summary(spec: ScenarioSpec, t: np.ndarray, x: np.ndarray) -> dict[str, Any]
         warnings.simplefilter("ignore", RuntimeWarning)  # bins no trial reached: None
         means = np.nanmean(sp, axis=0)
     prof = [float(v) if np.isfinite(v) else None for v in means]
+    # the 95 % CI of each bin's mean speed, for the bands of the Fig. 4-style plots
+    ci = [mean_ci95(sp[:, j])["ci95"] for j in range(sp.shape[1])]
     return {
         "scheme": spec.scheme,
         "value_v": spec.value_v,
         "phase_deg": spec.phase_deg,
         "trials": int(x.shape[0]),
         "speed_x0_mm_s": mean_ci95(speed_at_x0(t, x)),
-        "speed_profile": {"x_mm": [float(c) for c in centres], "mean_mm_s": prof},
+        "speed_profile": {
+            "x_mm": [float(c) for c in centres],
+            "mean_mm_s": prof,
+            "ci95_mm_s": [None if c is None else float(c) for c in ci],
+        },
         "time_to_mm": {
             str(d): mean_ci95(crossing_times(t, x, float(d)) - t0) for d in DISTANCES_MM
         },

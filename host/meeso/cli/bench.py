@@ -33,31 +33,88 @@ def _sim(module: str) -> ModuleType:
 def cmd_bench(args: argparse.Namespace) -> int:
     if getattr(args, "bench_cmd", None) == "run":
         return cmd_bench_run(args)
-    from ..ports import bench_link_path
+    if getattr(args, "bench_cmd", None) == "magnet":
+        return cmd_bench_magnet(args)
+    from ..ports import bench_links, claim_bench_link, control_path, release_bench_link
     from ..vbench import run_bench_process
 
-    published = args.link is None  # the default link is the one `--port auto` looks for
-    link = bench_link_path() if published else Path(args.link)
-    pid_file = link.with_suffix(".pid")
+    published = args.link is None  # the default links are the ones `--port auto` looks for
+    link = claim_bench_link() if published else Path(args.link)
+    control = args.control or (str(control_path(link)) if published else None)
+    # A fresh boot id per start, as a board's: the seed is random unless given.
+    seed = args.seed if args.seed is not None else int.from_bytes(os.urandom(4), "little")
+    if published and link != bench_links()[0]:
+        print(
+            f"note: another virtual bench already runs at {bench_links()[0]}; this one is "
+            f"{link}. With both running, --port auto asks which: pass --port {link}.",
+            file=sys.stderr,
+        )
+    magnet = "magnet turning at 1 Hz"
+    if args.magnet_hz is not None or args.magnet_angle_deg is not None:
+        hz = 1.0 if args.magnet_hz is None else args.magnet_hz
+        magnet = f"magnet at {hz:g} Hz" if hz else "magnet held still"
+        if args.magnet_angle_deg is not None:
+            magnet += f" from {args.magnet_angle_deg:g} deg"
     print(
-        f"virtual bench: native firmware in real time; Ctrl-C stops it. Other meeso commands "
-        f"find it with the default --port auto (no board attached), or --port {link}.",
+        f"virtual bench: native firmware in real time, {magnet}; Ctrl-C stops it. Other meeso "
+        f"commands find it with the default --port auto (no board attached), or --port {link}; "
+        "`meeso bench magnet --hz 0` stops its magnet.",
         file=sys.stderr,
     )
-    if published:
-        pid_file.write_text(f"{os.getpid()}\n")
     try:
         return run_bench_process(
             args.source,
-            args.seed,
+            seed,
             str(link),
-            args.control,
+            control,
             calibrated=args.calibrated,
             json_out=args.json,
+            magnet_hz=args.magnet_hz,
+            magnet_angle_deg=args.magnet_angle_deg,
         )
     finally:
         if published:
-            pid_file.unlink(missing_ok=True)
+            release_bench_link(link)
+
+
+def _bench_control(port: str) -> str:
+    """The control socket of the bench `port` names (auto: the one running bench)."""
+    from ..errors import NoBoardError, SeveralBoardsError
+    from ..ports import control_path, running_benches
+
+    benches = running_benches()
+    if port != "auto":
+        for b in benches:
+            if port in (b.link, b.pty) and b.control:
+                return b.control
+        ctl = control_path(Path(port))
+        if ctl.exists():
+            return str(ctl)
+        raise UsageError(f"{port} is not a running `meeso bench` with a control socket")
+    live = [b for b in benches if b.control]
+    if not live:
+        raise NoBoardError("no `meeso bench` is running; start one in another terminal")
+    if len(live) > 1:
+        raise SeveralBoardsError([b.link for b in live], what="virtual benches")
+    return str(live[0].control)
+
+
+def cmd_bench_magnet(args: argparse.Namespace) -> int:
+    from ..vbench import BenchClient
+
+    if args.hz is None and args.angle_deg is None:
+        raise UsageError("give --hz (0 stops the magnet) and/or --angle-deg")
+    client = BenchClient(_bench_control(args.port))
+    try:
+        reply = client.call("magnet", hz=args.hz, angle_deg=args.angle_deg)
+    finally:
+        client.close()
+    hz, angle = float(reply["hz"]), float(reply["angle_deg"])
+    text = (
+        f"magnet stopped at {angle:.0f} deg" if hz == 0 else f"magnet turning at {hz:g} Hz"
+    ) + f" (now at {angle:.1f} deg)"
+    emit(args, {"hz": hz, "angle_deg": angle}, text)
+    return EXIT_OK
 
 
 def cmd_bench_run(args: argparse.Namespace) -> int:
@@ -66,7 +123,10 @@ def cmd_bench_run(args: argparse.Namespace) -> int:
         raise UsageError(f"scenario file {scenario} does not exist")
     mod = _sim("scenario")
     trace = mod.run_scenario(scenario, Path(args.out), progress=not args.quiet)
-    emit(args, {"trace": str(trace)}, f"wrote {trace}")
+    from ..plot import plot_trace
+
+    png = plot_trace(trace)
+    emit(args, {"trace": str(trace), "png": str(png)}, f"wrote {trace} and {png}")
     return EXIT_OK
 
 
@@ -155,7 +215,18 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         help="field source: sim (default: the simulator's magnet and sensor geometry) or dipole "
         "(a bare analytic dipole)",
     )
-    p.add_argument("--seed", type=int, default=1, help="emulator noise and boot-id seed")
+    p.add_argument(
+        "--seed", type=int, help="emulator noise and boot-id seed (default: fresh each start)"
+    )
+    p.add_argument(
+        "--magnet-hz",
+        type=float,
+        metavar="HZ",
+        help="the magnet's turning rate (default 1; 0 holds it still, to practise calibrate zero)",
+    )
+    p.add_argument(
+        "--magnet-angle-deg", type=float, metavar="DEG", help="the magnet's angle at the start"
+    )
     p.set_defaults(calibrated=True)
     p.add_argument("--calibrated", action="store_true", help=CALIBRATED_HELP + " (the default)")
     p.add_argument(
@@ -165,7 +236,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         help="start from the firmware's default cal.* (to practise `meeso calibrate sensor`)",
     )
     p.set_defaults(func=cmd_bench)
-    bsub = p.add_subparsers(dest="bench_cmd", metavar="{run}")
+    bsub = p.add_subparsers(dest="bench_cmd", metavar="{run,magnet}")
     r = bsub.add_parser(
         "run",
         parents=[common],
@@ -174,6 +245,16 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     r.add_argument("scenario", metavar="SCENARIO.json")
     r.add_argument("--out", required=True, metavar="DIR")
     r.set_defaults(func=cmd_bench_run)
+    m = bsub.add_parser(
+        "magnet",
+        parents=[common],
+        help="stop, turn or turn to an angle the magnet of a running bench",
+        description="Talks to a running `meeso bench` (its control socket): --hz 0 holds the "
+        "magnet still, --angle-deg puts it at an angle, --hz F turns it at F Hz.",
+    )
+    m.add_argument("--hz", type=float, help="turning rate, Hz (0: hold still)")
+    m.add_argument("--angle-deg", type=float, metavar="DEG", help="put the magnet at this angle")
+    m.set_defaults(func=cmd_bench_magnet)
 
     s = sub.add_parser("sim", help="simulator experiments (sweep, table1)")
     ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1}")

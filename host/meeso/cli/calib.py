@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import argparse
+import sys
+from collections.abc import Callable
 from typing import Any
 
 from ..errors import UsageError
@@ -11,11 +13,27 @@ from .common import EXIT_OK, Progress, connect, emit
 
 def _ask_volts(prompt: str) -> float:
     while True:
-        text = input(prompt + ": ").strip()
+        sys.stdout.write(prompt + ": ")
+        sys.stdout.flush()
+        line = sys.stdin.readline()
+        if not line:
+            print()
+            raise UsageError("no answer (end of input); pass --measured=V1,V2 instead")
+        text = line.strip()
+        if not sys.stdin.isatty():
+            print(text)  # an answer piped in is not echoed: keep the transcript on its lines
         try:
             return float(text)
         except ValueError:
             print(f"{text!r} is not a number of volts, e.g. -1.98")
+
+
+def _asker(progress: Progress) -> Callable[[str], float]:
+    def ask(prompt: str) -> float:
+        progress.done()  # end the progress line: the prompt gets a line of its own
+        return _ask_volts(prompt)
+
+    return ask
 
 
 def _measured(text: str) -> tuple[float, float]:
@@ -80,7 +98,7 @@ def cmd_cal_output(args: argparse.Namespace) -> int:
     with connect(args) as rig:
         result = calibrate_output(
             rig,
-            ask=None if args.measured is not None else _ask_volts,
+            ask=None if args.measured is not None else _asker(progress),
             measured=args.measured,
             points_v=points,
             progress=progress,
@@ -148,7 +166,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "--measured",
         type=_measured,
         metavar="V1,V2",
-        help="the two meter readings, e.g. --measured=-1.98,2.03 (use =)",
+        help="the two meter readings, e.g. --measured=-1.98,2.03",
     )
     o.add_argument("--low", type=float, default=-2.0, metavar="V", help="first point (default -2)")
     o.add_argument("--high", type=float, default=2.0, metavar="V", help="second point (default 2)")

@@ -46,10 +46,10 @@ def connect(
         trace = open(args.trace, "a", encoding="ascii")  # noqa: SIM115
     port = args.port
     if port == "auto":
-        from ..ports import bench_link_path, resolve_port
+        from ..ports import bench_links, resolve_port
 
         port = resolve_port("auto")
-        if port == str(bench_link_path()):
+        if port in {str(link) for link in bench_links()}:
             print(f"note: no Due attached; using the virtual bench at {port}", file=sys.stderr)
     return _connect(port, timeout_s=args.timeout, reapply=reapply, on_reset=on_reset, trace=trace)
 

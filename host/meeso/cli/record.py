@@ -114,9 +114,9 @@ def cmd_stream(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from ..plot import plot_log
+    from ..plot import plot_file
 
-    png = plot_log(Path(args.file), Path(args.out) if args.out else None)
+    png = plot_file(Path(args.file), Path(args.out) if args.out else None)
     emit(args, {"png": str(png)}, f"wrote {png}")
     return EXIT_OK
 
@@ -136,7 +136,11 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     p.add_argument("--plot-out", metavar="PNG", help="PNG path (default: FILE.png)")
     p.set_defaults(func=cmd_stream)
 
-    p = sub.add_parser("plot", parents=[common], help="plot a telemetry CSV to PNG")
-    p.add_argument("file", metavar="FILE.csv")
+    p = sub.add_parser(
+        "plot",
+        parents=[common],
+        help="plot a telemetry CSV (meeso stream) or a simulator trace.csv (bench run) to PNG",
+    )
+    p.add_argument("file", metavar="FILE.csv", help="a `meeso stream` CSV or a trace.csv")
     p.add_argument("--out", metavar="PNG", help="default: FILE.png")
     p.set_defaults(func=cmd_plot)
