@@ -116,12 +116,14 @@ class CsvLog:
         self._f.write(f"# {text}\n")
         self._f.flush()
 
-    def close(self, dropped: int = 0) -> None:
+    def close(self, dropped: int = 0, ended: str = "") -> None:
+        """ended: why the recording stopped (duration, interrupted, disconnected, error)."""
         if self._closed:
             return
         self._closed = True
         self.dropped = dropped
-        self._f.write(f"# summary frames={self.frames} gaps={self.gaps} dropped={dropped}\n")
+        why = f" ended={ended}" if ended else ""
+        self._f.write(f"# summary frames={self.frames} gaps={self.gaps} dropped={dropped}{why}\n")
         self._f.close()
 
     def __enter__(self) -> CsvLog:

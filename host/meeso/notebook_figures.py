@@ -48,8 +48,9 @@ def _title(fig: Figure) -> str:
 def layout_problems(fig: Figure) -> list[str]:
     """What keeps this figure from being a notebook figure (empty: none).
 
-    Checks: a title; a y label with a unit on every axes (or on one it shares y with); an x label with a
-    unit on every axes that does not share the x axis of a labelled one below it;
+    Checks: a title; a y label with a unit on every axes (or on one sharing its y);
+    an x label with a unit on every axes that does not share the x axis of a
+    labelled one;
     no legend box covering a plotted point (both in display coordinates, after a
     draw, so constrained layout has placed everything)."""
     problems: list[str] = []

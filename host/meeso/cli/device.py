@@ -12,7 +12,7 @@ from typing import Any
 from ..errors import UsageError
 from ..ports import list_ports
 from ..protocol import Reply, fault_names
-from ..rig import OUTPUT_CAL_NAMES, Rig, Value
+from ..rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value, parse_value
 from .common import EXIT_OK, connect, emit
 
 
@@ -26,15 +26,30 @@ def _reply_text(reply: Reply) -> str:
 
 
 def cmd_ports(args: argparse.Namespace) -> int:
+    from ..ports import running_benches
+
     ports = list_ports()
+    benches = running_benches()
     if args.json:
-        emit(args, {"ports": [p.as_dict() for p in ports]}, "")
+        emit(
+            args,
+            {"ports": [p.as_dict() for p in ports], "benches": [b.as_dict() for b in benches]},
+            "",
+        )
         return EXIT_OK
     if not ports:
         print("no Arduino Due found (looked for USB 2341:003E/003D)")
     for p in ports:
         sn = f" serial={p.serial_number}" if p.serial_number else ""
         print(f"{p.device}  {p.kind} port  {p.vid:04X}:{p.pid:04X}{sn}  {p.description}")
+    for b in benches:
+        print(f"{b.link}  virtual bench (meeso bench, pid {b.pid}) on {b.pty}")
+    if not benches:
+        print("no virtual bench running (start one with `meeso bench`)")
+    elif not ports and len(benches) == 1:
+        print("--port auto uses the virtual bench")
+    elif not ports:
+        print("--port auto will ask which bench: pass --port with one of the paths above")
     return EXIT_OK
 
 
@@ -46,13 +61,23 @@ def _status_dict(rig: Rig) -> dict[str, Any]:
     return d
 
 
+def _volts_text(d: dict[str, Any]) -> str:
+    if d["mode"] == "off":
+        # the 0 V code is the DAC code nearest 0 V; its exact volts are quantisation, not a command
+        return (
+            f"output OFF: 0 V, amplifier disabled (dac_code {d['dac_code']}, the code nearest "
+            f"0 V: {d['v_cmd_v'] * 1000:+.1f} mV)"
+        )
+    return f"v_cmd {d['v_cmd_v']:+.4f} V  dac_code {d['dac_code']}"
+
+
 def _status_text(d: dict[str, Any]) -> str:
     faults = ",".join(d["faults_names"]) or "none"
     latched = ",".join(d["latched_names"]) or "none"
     return (
         f"mode {d['mode']}  lock {d['lock']}  theta {d['theta_rad']:.4f} rad  "
         f"freq {d['freq_hz']:.3f} Hz\n"
-        f"v_cmd {d['v_cmd_v']:+.4f} V  dac_code {d['dac_code']}\n"
+        f"{_volts_text(d)}\n"
         f"faults {faults}  latched {latched}\n"
         f"overruns {d['overruns']}  tele_drops {d['tele_drops']}  rx_drops {d['rx_drops']}  "
         f"samples {d['samples']}  tick {d['tick']}"
@@ -83,7 +108,13 @@ def cmd_status(args: argparse.Namespace) -> int:
 def _run_reply(args: argparse.Namespace, fn_name: str, **kwargs: Any) -> int:
     with connect(args) as rig:
         reply: Reply = getattr(rig, fn_name)(**kwargs)
-    emit(args, _reply_dict(reply), _reply_text(reply))
+    text = _reply_text(reply)
+    data = _reply_dict(reply)
+    if fn_name != "off":
+        # a one-shot command: the law stays on after it exits, and it says so
+        text += f"\nleft running: {fn_name} on the IPMC; `meeso off` stops it"
+        data["left_running"] = fn_name
+    emit(args, data, text)
     return EXIT_OK
 
 
@@ -128,9 +159,17 @@ def _restore(rig: Rig, path: Path) -> dict[str, Value]:
     for name, value in saved.items():
         if name in ("mode", "tele.rate_hz") or name in OUTPUT_CAL_NAMES:
             continue
-        if table[name].value != value:
+        if parse_value(table[name].value) != parse_value(str(value)):
             applied[name] = rig.set(name, value)
     return applied
+
+
+def _param_json(p: ParamInfo) -> dict[str, Any]:
+    """A parameter with numbers as JSON numbers (an enum's value stays its name)."""
+    d = asdict(p)
+    for key in ("min", "max", "value"):
+        d[key] = parse_value(d[key])
+    return d
 
 
 def cmd_params(args: argparse.Namespace) -> int:
@@ -142,7 +181,7 @@ def cmd_params(args: argparse.Namespace) -> int:
             return EXIT_OK
         table = rig.params()
     if args.json:
-        emit(args, {"params": [asdict(p) for p in table]}, "")
+        emit(args, {"params": [_param_json(p) for p in table]}, "")
         return EXIT_OK
     width = max((len(p.name) for p in table), default=4)
     print(f"{'#':>2}  {'name':<{width}}  type  {'unit':<4}  {'range':<22}  value")

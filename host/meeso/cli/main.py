@@ -19,6 +19,7 @@ from .common import (
     EXIT_CONNECTION,
     EXIT_DEVICE,
     EXIT_INTERRUPTED,
+    EXIT_OK,
     EXIT_USAGE,
     common_options,
 )
@@ -79,6 +80,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("meeso: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # `meeso params --json | head`: the reader left; nothing more to say
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":
