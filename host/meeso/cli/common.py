@@ -16,22 +16,60 @@ EXIT_CONNECTION = 3
 EXIT_INTERRUPTED = 130
 
 
-def common_options() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(add_help=False)
-    g = p.add_argument_group("connection and output")
+CONNECTION_DEFAULTS: dict[str, Any] = {
+    "port": "auto",
+    "timeout": 1.0,
+    "json": False,
+    "quiet": False,
+    "trace": None,
+}
+
+
+def add_connection_options(parser: argparse.ArgumentParser, *, defaults: bool) -> None:
+    """--port/--timeout/--json/--quiet/--trace, given before or after the sub-command.
+
+    The top-level parser holds the defaults; each sub-command's copy has none
+    (SUPPRESS), so `meeso --port X info` is not undone by the sub-command's
+    default and `meeso info --port X` still works."""
+
+    def d(name: str) -> Any:
+        return CONNECTION_DEFAULTS[name] if defaults else argparse.SUPPRESS
+
+    g = parser.add_argument_group("connection and output (before or after the command)")
     g.add_argument(
         "--port",
-        default="auto",
-        help="serial port, pty or pyserial URL (socket://host:port); default: auto-detect the Due",
+        default=d("port"),
+        help="serial port, pty or pyserial URL (socket://host:port); default: auto-detect the "
+        "Due, else a running meeso bench",
     )
     g.add_argument(
-        "--timeout", type=float, default=1.0, metavar="S", help="reply timeout per try (default 1)"
+        "--timeout",
+        type=float,
+        default=d("timeout"),
+        metavar="S",
+        help="reply timeout per try (default 1)",
     )
-    g.add_argument("--json", action="store_true", help="print machine-readable JSON on stdout")
-    g.add_argument("--quiet", "-q", action="store_true", help="no progress messages on stderr")
     g.add_argument(
-        "--trace", metavar="FILE", help="append every line sent/received (timestamped) to FILE"
+        "--json", action="store_true", default=d("json"), help="print machine-readable JSON"
     )
+    g.add_argument(
+        "--quiet",
+        "-q",
+        action="store_true",
+        default=d("quiet"),
+        help="no progress messages on stderr",
+    )
+    g.add_argument(
+        "--trace",
+        metavar="FILE",
+        default=d("trace"),
+        help="append every line sent/received (timestamped) to FILE",
+    )
+
+
+def common_options() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(add_help=False)
+    add_connection_options(p, defaults=False)
     return p
 
 

@@ -21,6 +21,7 @@ from .common import (
     EXIT_INTERRUPTED,
     EXIT_OK,
     EXIT_USAGE,
+    add_connection_options,
     common_options,
 )
 
@@ -49,6 +50,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"meeso {__version__}")
     parser.add_argument("--verbose", "-v", action="store_true", help="log protocol details")
+    add_connection_options(parser, defaults=True)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     common = common_options()
     device.add_parsers(sub, common)

@@ -157,7 +157,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
     }
     if sink is not None:
         sink.close()
-        data["plotjuggler"] = {"target": "%s:%d" % sink.addr, "sent": sink.sent}
+        data["plotjuggler"] = {"target": f"{sink.addr[0]}:{sink.addr[1]}", "sent": sink.sent}
     if mat_out is not None:
         from ..csvlog import read_log
 
@@ -230,7 +230,9 @@ def cmd_monitor(args: argparse.Namespace) -> int:
             mode = _mode_left(rig)
     if sink is not None:
         sink.close()
-    tail = f"; {sink.sent} frames sent to PlotJuggler at %s:%d" % sink.addr if sink else ""
+    tail = (
+        f"; {sink.sent} frames sent to PlotJuggler at {sink.addr[0]}:{sink.addr[1]}" if sink else ""
+    )
     print(f"monitor ended after {stream.frames} frames{tail}\n{_left_text(mode)}")
     return EXIT_OK
 
