@@ -55,6 +55,7 @@ const Row kDoc[] = {
     {"sup.stale_limit_ms", 'i', "ms", 2, 1000, "20"},
     {"sup.host_timeout_ms", 'i', "ms", 0, 60000, "0"},
     {"tele.rate_hz", 'i', "Hz", 0, 1000, "0"},
+    {"term.echo", 'b', "-", 0, 1, "0"},
 };
 const size_t kDocCount = sizeof kDoc / sizeof kDoc[0];
 

@@ -9,6 +9,7 @@
 #include "line_reader.h"
 #include "text_format.h"
 #include "vdue_harness.h"
+#include "virtual_due.h"
 
 namespace {
 
@@ -85,6 +86,41 @@ TEST(TerminalKeys, ATypedSessionOnTheDevice) {
   // A control byte that is no editing key is shown escaped in the error.
   EXPECT_EQ("err 1 E_UNKNOWN pi\\x1Bng", h.request("pi\x1bng"));
   EXPECT_EQ("err 1 E_UNKNOWN frobnicate", h.request("frobnicate"));
+  // Echo is for people only: a host's `set` cannot turn it on (its replies would be mangled).
+  EXPECT_TRUE(starts(h.request("set term.echo 1"), "err 8 E_READONLY term.echo is read-only; ")) << h.replies.back();
+  EXPECT_EQ("ok get term.echo=0", h.request("get term.echo"));
+}
+
+// With `echo on` the device shows what a person types, as a terminal without local
+// echo needs: Backspace erases on screen, Ctrl-C shows ^C; replies follow the echo.
+TEST(TerminalKeys, EchoOnShowsTheTypedLine) {
+  meeso::VirtualDue due(3);
+  std::string out;
+  auto type = [&](const std::string& bytes) {
+    due.rx_write(reinterpret_cast<const uint8_t*>(bytes.data()), bytes.size());
+    for (int i = 0; i < 20; ++i) {
+      due.step();
+      uint8_t buf[512];
+      size_t n;
+      while ((n = due.tx_read(buf, sizeof buf)) > 0) out.append(reinterpret_cast<char*>(buf), n);
+    }
+  };
+  type("id\r");
+  EXPECT_EQ(std::string::npos, out.find("id\r\n")) << "no echo by default";
+  type("echo on\r");
+  EXPECT_NE(std::string::npos, out.find("ok echo on*")) << out;
+  out.clear();
+  type("pinh\x7fg\r");
+  EXPECT_EQ(0u, out.find("pinh\b \bg\r\nok ping tick=")) << out;
+  out.clear();
+  type("\x7f\x7f");  // nothing to erase: nothing shown
+  type("dc 3\x03");
+  EXPECT_EQ("dc 3^C\r\n", out);
+  out.clear();
+  type("echo off\r");
+  out.clear();
+  type("ping\r");
+  EXPECT_EQ(0u, out.find("ok ping tick=")) << out;
 }
 
 }  // namespace

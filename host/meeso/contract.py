@@ -506,6 +506,18 @@ PARAMS: tuple[ParamSpec, ...] = (
         values=(),
         meaning="telemetry rate, 0 = off (1000 / a whole number of ticks)",
     ),
+    ParamSpec(
+        index=32,
+        name="term.echo",
+        type="b",
+        unit="-",
+        min=0.0,
+        max=1.0,
+        default="0",
+        readonly=True,
+        values=(),
+        meaning="echo typed bytes (Backspace erases); set by `echo on|off` only",
+    ),
 )
 PARAM_BY_NAME: dict[str, ParamSpec] = {p.name: p for p in PARAMS}
 

@@ -109,6 +109,11 @@ struct TelemetryConfig {
   uint16_t decimation;  // tele.rate_hz [Hz] telemetry rate, 0 = off (1000 / a whole number of ticks)
 };
 
+// For a person at a serial terminal that does not echo locally.
+struct TerminalConfig {
+  uint8_t echo;  // term.echo [-] echo typed bytes (Backspace erases); set by `echo on|off` only
+};
+
 // The firmware's whole configuration: every member is a parameter (above).
 struct Config {
   Mode mode;  // mode
@@ -118,6 +123,7 @@ struct Config {
   OutputConfig out;
   SupervisorConfig sup;
   TelemetryConfig tele;
+  TerminalConfig term;
 };
 
 }  // namespace meeso
@@ -212,5 +218,6 @@ struct Config {
   X("sup.stale_limit_ms", kInt, "ms", 2.0f, 1000.0f, NULL, 0, kU16, sup.stale_limit_ms, false, 20, 20.0f, "no fresh sample for longer -> sensor_stale fault") \
   X("sup.host_timeout_ms", kInt, "ms", 0.0f, 60000.0f, NULL, 0, kU16, sup.host_timeout_ms, false, 0, 0.0f, "0 = off; else mode OFF when the host is silent this long") \
   X("tele.rate_hz", kInt, "Hz", 0.0f, 1000.0f, NULL, 0, kTeleRate, tele.decimation, false, 0, 0.0f, "telemetry rate, 0 = off (1000 / a whole number of ticks)") \
+  X("term.echo", kBool, "-", 0.0f, 1.0f, NULL, 0, kU8, term.echo, true, 0, 0.0f, "echo typed bytes (Backspace erases); set by `echo on|off` only") \
 
 #endif  // MEESO_CORE_CONTRACT_GEN_H

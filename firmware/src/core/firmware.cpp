@@ -59,6 +59,7 @@ void Firmware::begin() {
   supervisor_.reset();
   telemetry_.reset();
   reader_.reset();
+  echo_prev_cr_ = false;
   memset(&last_, 0, sizeof last_);
   have_sample_ = false;
   next_code_ = output_.zero_code();
@@ -152,6 +153,7 @@ inline bool Firmware::supervise_(uint64_t now_us, uint32_t last_tick_us) {
                                          last_tick_us > kTickUs);
   if (supervisor_.host_timed_out() && cfg_.mode != Mode::kOff) {
     cfg_.mode = Mode::kOff;  // host gone: stay off until a new command
+    cfg_.tele.decimation = 0;  // and stop telemetry nobody reads
     laws_.reset();
     forced_off_ = forced_off_ + 1u;
   }
@@ -338,6 +340,40 @@ void Firmware::queue_event_() {
   queue_line_();
 }
 
+// term.echo, for a terminal that does not echo locally: what was typed goes back,
+// Backspace as "\b \b" (erase on screen what the line reader erased), Ctrl-C as ^C
+// and a new line. Best effort and never waits: an echo that does not fit the TX
+// buffer now is dropped (a person retypes; a host never turns echo on).
+void Firmware::echo_(uint8_t byte, size_t pending_before) {
+  char out[4];
+  uint32_t n = 0;
+  if (byte == '\r' || byte == '\n') {
+    if (!(byte == '\n' && echo_prev_cr_)) {
+      out[0] = '\r';
+      out[1] = '\n';
+      n = 2;
+    }
+  } else if (byte == kKeyBackspace || byte == kKeyDelete) {
+    if (pending_before > reader_.pending()) {
+      out[0] = '\b';
+      out[1] = ' ';
+      out[2] = '\b';
+      n = 3;
+    }
+  } else if (byte == kKeyInterrupt || byte == kKeyKillLine) {
+    out[0] = '^';
+    out[1] = byte == kKeyInterrupt ? 'C' : 'U';
+    out[2] = '\r';
+    out[3] = '\n';
+    n = 4;
+  } else if (byte >= 0x20 && byte < 0x7F) {
+    out[0] = static_cast<char>(byte);
+    n = 1;
+  }
+  echo_prev_cr_ = (byte == '\r');
+  if (n != 0 && board_.tx_space() >= n) board_.tx_write(reinterpret_cast<const uint8_t*>(out), n);
+}
+
 void Firmware::handle_rx_() {
   while (rx_tail_ != rx_head_) {
     compiler_fence();
@@ -345,7 +381,9 @@ void Firmware::handle_rx_() {
     const uint8_t byte = rx_[tail & (kRxBufferBytes - 1u)];
     compiler_fence();
     rx_tail_ = tail + 1u;
+    const size_t pending_before = reader_.pending();
     const LineEvent ev = reader_.push(byte);
+    if (accepted_.term.echo) echo_(byte, pending_before);
     if (ev == LineEvent::kNone) continue;
     TextWriter w(line_, sizeof line_);
     if (ev == LineEvent::kTooLong) {
@@ -364,7 +402,10 @@ void Firmware::service() {
   if (line_len_ != 0 && !flush_tx_()) return;
   if (forced_off_ != forced_off_seen_) {
     forced_off_seen_ = forced_off_;
-    if (!mailbox_full_) accepted_.mode = Mode::kOff;
+    if (!mailbox_full_) {
+      accepted_.mode = Mode::kOff;
+      accepted_.tele.decimation = 0;
+    }
   }
   queue_event_();
   if (line_len_ == 0) handle_rx_();

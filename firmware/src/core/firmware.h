@@ -102,6 +102,7 @@ class Firmware : private CommandTarget {
   bool queue_line_();        // hands line_ to the link or keeps it pending
   void queue_event_();       // boot banner / fault events into line_
   void handle_rx_();
+  void echo_(uint8_t byte, size_t pending_before);
 
   Board& board_;
   Mlx90393Driver driver_;
@@ -111,6 +112,7 @@ class Firmware : private CommandTarget {
   Supervisor supervisor_;
   TelemetryQueue telemetry_;
   LineReader reader_;
+  bool echo_prev_cr_;  // term.echo: the last byte was '\r' (its '\n' is echoed with it)
 
   Config cfg_;       // the tick's configuration
   Config accepted_;  // service's view: cfg_ plus the change it posted

@@ -43,6 +43,8 @@ class LineReader {
 
   const char* data() const { return buf_; }
   size_t size() const { return len_; }
+  // Bytes of the line being typed (0 right after a line ended): what Backspace can erase.
+  size_t pending() const { return done_ ? 0 : len_; }
 
  private:
   char buf_[kMaxLineLen + 1];  // +1 keeps the line NUL-terminated for convenience

@@ -140,6 +140,8 @@ bool apply_param(Reply& r, Config* cand, const char* name, size_t name_len, cons
       if (is_output_cal(d)) {
         w.put("; write all four points at once: ");
         w.put(kOutcalUsage);
+      } else if (strcmp(d.name, "term.echo") == 0) {
+        w.put("; a person at a terminal types `echo on` or `echo off`");
       }
       break;
     default:
@@ -261,6 +263,20 @@ void cmd_mode(Reply& r, CommandTarget& t, const ModeSpec& m, const Token* tok, s
     name[plen + klen] = '\0';
     put_named(w, cand, name, name + plen);
   }
+}
+
+// `echo on|off`: `set term.echo 1|0` in words a person types at a terminal.
+void cmd_echo(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
+  if (n != 2 || !(token_is(tok[1], "on") || token_is(tok[1], "off"))) {
+    r.err(ErrorCode::kArg).put("usage: echo on|off");
+    return;
+  }
+  if (refuse_if_busy(r, t)) return;
+  Config cand = t.accepted_config();
+  cand.term.echo = token_is(tok[1], "on") ? 1u : 0u;
+  t.post_change(cand, false);
+  TextWriter& w = r.ok("echo");
+  w.put(cand.term.echo ? " on" : " off");
 }
 
 void cmd_set(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
@@ -426,7 +442,7 @@ void cmd_id(Reply& r, CommandTarget& t) {
 }
 
 const char kHelp[] =
-    "id status off dc sine square delay params param get set outcal stream clear ping reset help";
+    "id status off dc sine square delay params param get set outcal stream clear ping reset echo help";
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   const Token& c = tok[0];
@@ -441,6 +457,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
     }
   }
   if (token_is(c, "set")) return cmd_set(r, t, tok, n);
+  if (token_is(c, "echo")) return cmd_echo(r, t, tok, n);
   if (token_is(c, "outcal")) return cmd_outcal(r, t, tok, n);
   if (token_is(c, "get")) return cmd_get(r, t, tok, n);
   if (token_is(c, "param")) return cmd_param(r, t, tok, n);
