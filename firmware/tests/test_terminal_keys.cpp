@@ -87,7 +87,7 @@ TEST(TerminalKeys, ATypedSessionOnTheDevice) {
   EXPECT_EQ("err 1 E_UNKNOWN pi\\x1Bng", h.request("pi\x1bng"));
   EXPECT_EQ("err 1 E_UNKNOWN frobnicate", h.request("frobnicate"));
   // Echo is for people only: a host's `set` cannot turn it on (its replies would be mangled).
-  EXPECT_TRUE(starts(h.request("set term.echo 1"), "err 8 E_READONLY term.echo is read-only; ")) << h.replies.back();
+  EXPECT_TRUE(starts(h.request("set term.echo 1"), "err 8 E_READONLY term.echo=1 is read-only; ")) << h.replies.back();
   EXPECT_EQ("ok get term.echo=0", h.request("get term.echo"));
 }
 
