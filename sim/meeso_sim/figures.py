@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
 import matplotlib
 
@@ -13,8 +13,23 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt
 from meeso.notebook_figures import legend_outside, save
 
-if TYPE_CHECKING:
-    from .experiments import ScenarioSpec
+
+class Curve(Protocol):
+    """What a figure needs of one scenario (experiments.ScenarioSpec has it). Figures
+    draw results and import nothing of the experiments that make them."""
+
+    @property
+    def scheme(self) -> str: ...
+
+    @property
+    def value_v(self) -> float: ...
+
+    @property
+    def phase_deg(self) -> float | None: ...
+
+    @property
+    def label(self) -> str: ...
+
 
 SCHEME_TITLES = {
     "dc": "constant voltage (DC law)",
@@ -27,7 +42,7 @@ def _none_nan(values: Sequence[float | None]) -> list[float]:
     return [float("nan") if v is None else float(v) for v in values]
 
 
-def sweep_title(results: dict[str, Any], specs: Sequence[ScenarioSpec]) -> str:
+def sweep_title(results: dict[str, Any], specs: Sequence[Curve]) -> str:
     # sine/square sweeps carry a DC 0 V reference first: the sweep's scheme is the other one
     scheme = next((s.scheme for s in specs if s.scheme != "dc"), "dc")
     trials = results["scenarios"][0]["trials"] if results.get("scenarios") else "?"
@@ -45,7 +60,7 @@ def sweep_title(results: dict[str, Any], specs: Sequence[ScenarioSpec]) -> str:
     )
 
 
-def plot_sweep(results: dict[str, Any], specs: Sequence[ScenarioSpec], path: Path) -> Path:
+def plot_sweep(results: dict[str, Any], specs: Sequence[Curve], path: Path) -> Path:
     fig, ax = plt.subplots(figsize=(8.4, 4.4), dpi=100, layout="constrained")
     cmap = plt.get_cmap("coolwarm")
     values = [s.value_v for s in specs if s.scheme == "dc"]
