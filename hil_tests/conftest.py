@@ -97,7 +97,8 @@ def rig_session(request: pytest.FixtureRequest) -> Iterator[RigSession | None]:
     if port is None:
         yield None
         return
-    rig = meeso.connect(port, timeout_s=1.0)
+    # keep_running: the suite manages the device itself (no safe-exit OFF, no armed timeout)
+    rig = meeso.connect(port, timeout_s=1.0, keep_running=True)
     session = RigSession(rig=rig, found={p.name: p.value for p in rig.params()})
     try:
         yield session
@@ -112,7 +113,7 @@ def _restore(session: RigSession) -> None:
     parameter that differs (mode last)."""
     rig, found = session.rig, session.found
     if not rig.transport.alive:  # a test went away and did not come back
-        rig = session.rig = meeso.connect(rig.transport.port, timeout_s=1.0)
+        rig = session.rig = meeso.connect(rig.transport.port, timeout_s=1.0, keep_running=True)
     with contextlib.suppress(Exception):
         rig.request("stream 0")
     rig.off()
@@ -155,7 +156,9 @@ def dut_factory(
         model = model or BenchModel(1.0)
         bench = VirtualBench(model, seed=seed).start()
         try:
-            rig = meeso.connect(bench.port, timeout_s=1.0, reapply=reapply, on_reset=on_reset)
+            rig = meeso.connect(
+                bench.port, timeout_s=1.0, reapply=reapply, on_reset=on_reset, keep_running=True
+            )
         except BaseException:
             bench.stop()
             raise

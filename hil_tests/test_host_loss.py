@@ -39,7 +39,7 @@ def _come_back(dut: Dut) -> meeso.Rig:
         port = bench.port
     else:
         port = dut.rig.transport.port
-    rig = meeso.connect(port, timeout_s=1.0)
+    rig = meeso.connect(port, timeout_s=1.0, keep_running=True)
     dut.replace_rig(rig)  # the teardown closes (and on a rig restores) this one
     return rig
 

@@ -204,6 +204,10 @@ class Rig:
         self._reapply_done = threading.Condition()
         self._keepalive_stop: threading.Event | None = None
         self._reapply_pending = 0
+        # Safe exit (meeso.connect's default): OFF and telemetry off on close, and the
+        # host timeout this session armed put back to what the device had.
+        self.safe_exit = False
+        self._host_timeout_before: int | None = None
         transport.event_callbacks.append(self._on_event)
 
     # ------------------------------------------------------------ plumbing ---
@@ -512,9 +516,40 @@ class Rig:
             self._keepalive_stop.set()
             self._keepalive_stop = None
 
+    # ------------------------------------------------------ host loss guard ---
+    def guard_host_loss(self, timeout_ms: int = 1000) -> None:
+        """Make a vanished host (killed, hung, unplugged) switch the rig OFF: arm
+        sup.host_timeout_ms for this session if the device has none, and ping from
+        a background thread meanwhile. close() puts the old value back."""
+        current = int(self.get("sup.host_timeout_ms"))
+        if current == 0:
+            self.set("sup.host_timeout_ms", timeout_ms)
+            self._host_timeout_before = 0
+            current = timeout_ms
+        self.start_keepalive(min(0.2, current / 4000.0))
+
+    def _leave_safe(self) -> None:
+        """OFF, telemetry off, the armed host timeout undone; each step tried alone."""
+        if self.transport.lost is not None:
+            return  # nobody to tell; the armed host timeout switches the device OFF
+        for body in ("off", "stream 0"):
+            try:
+                self.request(body)
+            except Exception as exc:
+                log.warning("on close, %r failed: %s", body, exc)
+        if self._host_timeout_before is not None:
+            try:
+                self.set("sup.host_timeout_ms", self._host_timeout_before)
+                self._host_timeout_before = None
+            except Exception as exc:
+                log.warning("on close, restoring sup.host_timeout_ms failed: %s", exc)
+
     # ----------------------------------------------------------- lifetime ---
     def close(self) -> None:
         self.stop_keepalive()
+        if self.safe_exit:
+            self.safe_exit = False  # once, even if close() is called again
+            self._leave_safe()
         self.transport.close()
 
     def __enter__(self) -> Rig:

@@ -89,7 +89,15 @@ def connect(
         port = resolve_port("auto")
         if port in {str(link) for link in bench_links()}:
             print(f"note: no Due attached; using the virtual bench at {port}", file=sys.stderr)
-    return _connect(port, timeout_s=args.timeout, reapply=reapply, on_reset=on_reset, trace=trace)
+    # CLI commands are one-shot tools: they leave the rig as they set it and say so
+    return _connect(
+        port,
+        timeout_s=args.timeout,
+        reapply=reapply,
+        on_reset=on_reset,
+        trace=trace,
+        keep_running=True,
+    )
 
 
 def emit(args: argparse.Namespace, data: dict[str, Any], text: str) -> None:

@@ -108,12 +108,21 @@ def cmd_status(args: argparse.Namespace) -> int:
 def _run_reply(args: argparse.Namespace, fn_name: str, **kwargs: Any) -> int:
     with connect(args) as rig:
         reply: Reply = getattr(rig, fn_name)(**kwargs)
+        timeout_ms = int(rig.get("sup.host_timeout_ms")) if fn_name != "off" else 0
     text = _reply_text(reply)
     data = _reply_dict(reply)
     if fn_name != "off":
         # a one-shot command: the law stays on after it exits, and it says so
-        text += f"\nleft running: {fn_name} on the IPMC; `meeso off` stops it"
         data["left_running"] = fn_name
+        if timeout_ms:
+            text += (
+                f"\nnote: sup.host_timeout_ms={timeout_ms}: the device switches {fn_name} off "
+                f"{timeout_ms / 1000:g} s after the last host line (`meeso set "
+                "sup.host_timeout_ms 0` keeps it running without a host)"
+            )
+            data["host_timeout_ms"] = timeout_ms
+        else:
+            text += f"\nleft running: {fn_name} on the IPMC; `meeso off` stops it"
     emit(args, data, text)
     return EXIT_OK
 
