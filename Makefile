@@ -20,12 +20,12 @@ APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 gcc-arm-none-eabi libnewlib-arm-none-eabi libstdc++-arm-none-eabi-newlib \
                 qemu-system-arm clang libclang-rt-14-dev python3-venv git
 
-.PHONY: help setup apt venv native native-san test test-native test-python test-hil fuzz lint \
+.PHONY: help setup apt venv native native-lib native-san test test-native test-python test-hil fuzz lint \
         target-test target-bench bench demo soak firmware flash clean generate check-generated
 
 help:
 	@echo "make setup         install Debian packages + .venv (idempotent)"
-	@echo "make demo          virtual-bench demo: the paper's Table 1 with the firmware in the loop"
+	@echo "make demo          virtual-bench demo: Table 1 simulated with the firmware in the loop"
 	@echo "make test          every test: generated files fresh, native gtest (+ASan/UBSan), fuzz, target (QEMU), Python, hil_tests"
 	@echo "make generate      rewrite the files generated from firmware/contract/contract.toml (commit them)"
 	@echo "make check-generated  fail if a committed generated file differs from the contract"
@@ -60,6 +60,10 @@ $(NATIVE)/build.ninja: firmware/CMakeLists.txt
 
 native: $(NATIVE)/build.ninja
 	cmake --build $(NATIVE) -j $(JOBS)
+
+# Only the library the bench and the simulator load (make demo needs no test binaries).
+native-lib: $(NATIVE)/build.ninja
+	cmake --build $(NATIVE) -j $(JOBS) --target meeso_native
 
 $(NATIVE_SAN)/build.ninja: firmware/CMakeLists.txt
 	cmake -S firmware -B $(NATIVE_SAN) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMEESO_SANITIZE=ON
@@ -121,7 +125,7 @@ bench: setup
 soak: setup
 	$(PY) -m pytest -q hil_tests/test_soak.py --soak-duration $(DURATION) --timeout $$(( $(DURATION) + 300 )) -s
 
-demo: setup
+demo: apt venv native-lib
 	$(PY) -m meeso.demo --out $(BUILD)/demo --trials 5
 
 # ------------------------------------------------------- real hardware ------

@@ -24,15 +24,22 @@ namespace {
 alignas(meeso::VirtualDue) unsigned char g_storage[sizeof(meeso::VirtualDue)];
 
 // The device output, split into lines and checked.
+// With `echo on` (term.echo, for a person at a terminal) the device also sends back
+// what was typed, between and inside its lines; from then on in a run (echo may go
+// off again mid-line, or with a reset) the lines are not checked, the DAC still is.
 struct LineCheck {
   char line[512];
   size_t len = 0;
+  bool echo_seen = false;
   void feed(const uint8_t* p, size_t n) {
     for (size_t i = 0; i < n; ++i) {
-      if (len >= sizeof line) abort();  // a device line without an end
+      if (len >= sizeof line) {
+        if (!echo_seen) abort();  // a device line without an end
+        len = 0;
+      }
       line[len++] = static_cast<char>(p[i]);
       if (p[i] == '\n') {
-        check();
+        if (!echo_seen) check();
         len = 0;
       }
     }
@@ -76,6 +83,7 @@ void tick(meeso::VirtualDue& due, LineCheck& lc, double* theta, double rate) {
   check_tick(due, expected, due.resets() != resets);
   uint8_t buf[1024];
   size_t n;
+  if (due.fw().echo_on()) lc.echo_seen = true;
   while ((n = due.tx_read(buf, sizeof buf)) > 0) lc.feed(buf, n);
 }
 

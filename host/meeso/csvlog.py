@@ -65,8 +65,10 @@ class CsvLog:
         rate_hz: float,
         port: str,
         flush_every: int = 250,
+        requested_rate_hz: float | None = None,
     ) -> None:
         self.path = path
+        self.requested_rate_hz = requested_rate_hz
         self.flush_every = flush_every
         self.cal = OutputCalibration.from_params(params)
         self.frames = 0
@@ -91,7 +93,10 @@ class CsvLog:
                 f"# boot={identity.boot}",
                 f"# board={identity.board}",
             ]
-        lines += [f"# host_start={now}", f"# rate_hz={rate_hz:g}", f"# port={port}"]
+        lines += [f"# host_start={now}", f"# rate_hz={rate_hz:g}"]
+        if self.requested_rate_hz is not None:
+            lines.append(f"# requested_rate_hz={self.requested_rate_hz:g}")
+        lines.append(f"# port={port}")
         lines += [f"# param {p.name}={p.value}" for p in params]
         lines.append(",".join(COLUMNS))
         self._f.write("\n".join(lines) + "\n")

@@ -208,6 +208,7 @@ class Rig:
         # host timeout this session armed put back to what the device had.
         self.safe_exit = False
         self._host_timeout_before: int | None = None
+        self._host_timeout_armed_ms: int | None = None
         transport.event_callbacks.append(self._on_event)
 
     # ------------------------------------------------------------ plumbing ---
@@ -254,6 +255,8 @@ class Rig:
         for p in params:
             if p.name in ("mode", "tele.rate_hz"):
                 continue
+            if p.readonly and p.name not in OUTPUT_CAL_NAMES:
+                continue  # term.echo: set by a person's `echo on`, never by a host
             if p.name in OUTPUT_CAL_NAMES:
                 # One `outcal` at the place of the first point; never four `set`s.
                 if p.name == OUTPUT_CAL_NAMES[0] and len(cal) == len(OUTPUT_CAL_NAMES):
@@ -312,7 +315,11 @@ class Rig:
                 self._reapply_done.notify_all()
 
     def _reapply_all(self) -> None:
-        for body in self.history:
+        bodies = self.history
+        if self._host_timeout_armed_ms is not None:
+            # the guard first: the reset device forgot it, and the law is coming back
+            bodies = [f"set sup.host_timeout_ms {self._host_timeout_armed_ms}", *bodies]
+        for body in bodies:
             try:
                 self.request(body)
             except (DeviceError, ReplyTimeout, MalformedLine) as exc:
@@ -523,8 +530,10 @@ class Rig:
         a background thread meanwhile. close() puts the old value back."""
         current = int(self.get("sup.host_timeout_ms"))
         if current == 0:
-            self.set("sup.host_timeout_ms", timeout_ms)
+            # not in the history: it is this session's guard, not a setting the host chose
+            self.request(f"set sup.host_timeout_ms {timeout_ms}")
             self._host_timeout_before = 0
+            self._host_timeout_armed_ms = timeout_ms
             current = timeout_ms
         self.start_keepalive(min(0.2, current / 4000.0))
 
@@ -539,8 +548,9 @@ class Rig:
                 log.warning("on close, %r failed: %s", body, exc)
         if self._host_timeout_before is not None:
             try:
-                self.set("sup.host_timeout_ms", self._host_timeout_before)
+                self.request(f"set sup.host_timeout_ms {self._host_timeout_before}")
                 self._host_timeout_before = None
+                self._host_timeout_armed_ms = None
             except Exception as exc:
                 log.warning("on close, restoring sup.host_timeout_ms failed: %s", exc)
 

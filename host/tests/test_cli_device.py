@@ -111,11 +111,13 @@ def test_params_table(cli: Cli) -> None:
         "sine.phase_deg",
         "sine.offset_v",
     ]
-    assert names[-1] == "tele.rate_hz"
-    assert len(names) == 32
+    assert names[-2:] == ["tele.rate_hz", "term.echo"]
+    assert len(names) == 33
     by = {p["name"]: p for p in d}
-    assert by["square.phase_deg"]["value"] == "270"
-    assert by["delay.samples"]["min"] == "1" and by["delay.samples"]["max"] == "2000"
+    # numbers are JSON numbers (an enum's value stays its name)
+    assert by["square.phase_deg"]["value"] == 270
+    assert by["delay.samples"]["min"] == 1 and by["delay.samples"]["max"] == 2000
+    assert by["mode"]["value"] == "off" and by["cal.w_xx"]["value"] == 0.001
     human = cli("params")
     assert "cal.w_xx" in human.out
 
@@ -152,7 +154,7 @@ def test_reset_gives_new_boot_id(cli: Cli) -> None:
 
 def test_ports_lists_nothing_here(cli_nobench: Cli) -> None:
     r = cli_nobench("ports", "--json", port=False)
-    assert r.code == 0 and r.json() == {"ports": []}
+    assert r.code == 0 and r.json() == {"ports": [], "benches": []}
 
 
 def test_calibrate_sensor_recovers_the_bench_geometry(cli: Cli, bench: VirtualBench) -> None:

@@ -48,12 +48,19 @@ def test_stream_5s_at_1khz_has_no_gaps(cli: Cli, tmp_path: Path) -> None:
     assert all(b == a + 1 for a, b in itertools.pairwise(seqs))
     ticks = [int(row[2]) for row in rows]
     assert all(b == a + 1 for a, b in itertools.pairwise(ticks))  # 1 kHz = every tick
-    assert trailer == [f"# summary frames={len(rows)} gaps=0 dropped=0"]
+    assert trailer == [f"# summary frames={len(rows)} gaps=0 dropped=0 ended=duration"]
     text = "\n".join(header)
-    for key in ("# fw=0.1.0", "# proto=1", "# boot=", "# host_start=", "# rate_hz=1000"):
+    for key in (
+        "# fw=0.1.0",
+        "# proto=1",
+        "# boot=",
+        "# host_start=",
+        "# rate_hz=1000",
+        "# requested_rate_hz=1000",
+    ):
         assert key in text
     assert "# param square.phase_deg=270" in text
-    assert sum(1 for h in header if h.startswith("# param ")) == 32
+    assert sum(1 for h in header if h.startswith("# param ")) == 33
     assert all(len(row) == len(COLUMNS) for row in rows)
 
 
@@ -125,6 +132,8 @@ def test_ctrl_c_during_stream_leaves_a_complete_file(tmp_path: Path) -> None:
     assert len(rows) > 100
     assert all(len(row) == len(COLUMNS) for row in rows)
     assert len(trailer) == 1 and trailer[0].startswith(f"# summary frames={len(rows)} ")
+    assert trailer[0].endswith(" ended=interrupted")  # the file says why it ended
+    assert "left running:" in stdout and "telemetry off" in stdout
     assert not os.path.exists(str(out) + ".tmp")
 
 

@@ -100,7 +100,8 @@ def test_reset_reapplies_the_calibration_through_outcal(bench: VirtualBench) -> 
 
 
 def test_adopt_then_reset_reapplies_the_calibration_through_outcal(bench: VirtualBench) -> None:
-    with meeso.connect(bench.port) as setup:  # another host set it up earlier
+    # another host set it up earlier and left it running
+    with meeso.connect(bench.port, keep_running=True) as setup:
         setup.output_calibration(100, -2.9, 4000, 2.95)
         setup.sine(amplitude_v=1.5)
     with meeso.connect(bench.port, reapply=True) as rig:

@@ -262,7 +262,8 @@ def test_garbage_on_the_wire_costs_only_its_own_lines() -> None:
     )
     dev = FakeDevice("1", noise=noise)
     try:
-        with meeso.connect(dev.port, timeout_s=0.5) as rig:
+        # keep_running: this fake answers `id` only (no get/set for the safe-exit guard)
+        with meeso.connect(dev.port, timeout_s=0.5, keep_running=True) as rig:
             assert rig.identify().fw == "9.9"
             assert rig.transport.malformed >= 4
             assert isinstance(rig.transport.last_malformed, meeso.MalformedLine)

@@ -73,6 +73,7 @@ class Firmware : private CommandTarget {
   float by_ut() const { return last_.by_ut; }
   bool amp_enabled() const { return amp_on_; }
   const Config& config() const { return cfg_; }
+  bool echo_on() const { return accepted_.term.echo != 0; }  // term.echo as the background has it
   bool change_waiting() const { return mailbox_full_; }
   const Mlx90393Driver& driver() const { return driver_; }
   const PhaseTracker& tracker() const { return tracker_; }

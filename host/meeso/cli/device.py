@@ -166,8 +166,8 @@ def _restore(rig: Rig, path: Path) -> dict[str, Value]:
     if all(n in saved for n in OUTPUT_CAL_NAMES):
         applied.update(rig.output_calibration(*(saved[n] for n in OUTPUT_CAL_NAMES)))
     for name, value in saved.items():
-        if name in ("mode", "tele.rate_hz") or name in OUTPUT_CAL_NAMES:
-            continue
+        if name in ("mode", "tele.rate_hz", "term.echo") or name in OUTPUT_CAL_NAMES:
+            continue  # never the law, the stream, or a person's terminal echo
         if parse_value(table[name].value) != parse_value(str(value)):
             applied[name] = rig.set(name, value)
     return applied

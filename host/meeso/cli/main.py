@@ -33,7 +33,10 @@ examples:
   meeso delay --samples 250                 the paper's experiment (Eq. 13)
   meeso stream --duration 10 --rate 1000 --out run.csv --plot
   meeso calibrate sensor --revolutions 3
-  meeso bench                               virtual bench on a pty (then --port /dev/pts/N)
+  meeso monitor                             live terminal view (angle, field, volts, lock, faults)
+  meeso bench                               virtual bench on a pty (found by --port auto)
+  meeso bench magnet --hz 0 --angle-deg 0   hold the bench's magnet still (practise calibrate zero)
+  meeso --port /dev/ttyACM1 info            connection options go before or after the command
   meeso sim table1 --trials 5 --out build/demo
 
 exit codes: 0 ok, 1 device error, 2 usage, 3 connection problem

@@ -100,9 +100,13 @@ def cmd_stream(args: argparse.Namespace) -> int:
             rig.start_keepalive(min(0.2, host_timeout_ms / 4000.0))
         stream = rig.stream(args.rate, duration_s=args.duration)
         log = CsvLog(
-            out, identity=ident, params=params, rate_hz=stream.rate_hz, port=rig.transport.port
+            out,
+            identity=ident,
+            params=params,
+            rate_hz=stream.rate_hz,
+            port=rig.transport.port,
+            requested_rate_hz=args.rate,
         )
-        log.note(f"requested_rate_hz={args.rate:g}")
         t0 = time.monotonic()
         next_report = t0 + 1.0
         # Ctrl-C sets a flag instead of raising mid-row, so the log stays whole.
