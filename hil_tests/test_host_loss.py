@@ -40,6 +40,9 @@ def _come_back(dut: Dut) -> meeso.Rig:
     else:
         port = dut.rig.transport.port
     rig = meeso.connect(port, timeout_s=1.0, keep_running=True)
+    # the host is back and stays alive: on a loaded machine two commands can be further
+    # apart than a short sup.host_timeout_ms, which would switch OFF again mid-test
+    rig.start_keepalive(0.05)
     dut.replace_rig(rig)  # the teardown closes (and on a rig restores) this one
     return rig
 

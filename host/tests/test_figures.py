@@ -137,3 +137,12 @@ def test_table1_figure(tmp_path: Path, saved: list[tuple[str, list[str]]]) -> No
     [(title, problems)] = saved
     assert problems == []
     assert "Table 1" in title
+
+
+def test_doc_figure_of_the_delay_law(tmp_path: Path, saved: list[tuple[str, list[str]]]) -> None:
+    from meeso_sim.doc_figures import plot_delay_check
+
+    plot_delay_check(tmp_path / "delay_law_check.png")
+    [(title, problems)] = saved
+    assert problems == []
+    assert "DELAY law (samples=250" in title and "φ = 3π/2" in title

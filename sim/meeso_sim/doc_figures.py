@@ -35,20 +35,25 @@ def plot_delay_check(path: Path, seed: int = 11) -> Path:
     )
     eq11 = 1.5 * (np.where(np.sin(2 * np.pi * t + 1.5 * np.pi) >= 0, 1.0, -1.0) + 1.0)
     by = geo.field_ut(sched.angle_rad(t))[:, 1] - default_calibration(geo).offset_y_ut
-    fig, (a1, a2) = plt.subplots(2, 1, figsize=(6.4, 4.0), dpi=100, sharex=True)
-    a1.plot(t, by, "k", lw=1)
+    from meeso.notebook_figures import legend_outside, save
+
+    fig, (a1, a2, a3) = plt.subplots(3, 1, figsize=(8.4, 5.4), sharex=True, layout="constrained")
+    a1.plot(t, by, "k", lw=1, label="chip Y − its midpoint")
     a1.axhline(0, color="0.6", lw=0.8)
-    a1.set_ylabel("chip Y − midpoint (µT)")
+    a1.set_ylabel("field (µT)")
     a2.plot(t, eq11, color="tab:orange", lw=3, alpha=0.6, label="Eq. 11, φ = 3π/2 (true time)")
-    a2.plot(t, tr.v_act_v[0], "k", lw=1, label="firmware DELAY law, k = 250 (v_act_v)")
+    a2.plot(t, tr.v_act_v[0], "k", lw=1, label="firmware DELAY law, k = 250 (v_act)")
     a2.set_ylabel("V_act (V)")
-    a2.set_xlabel("t (s)")
-    a2.legend(fontsize=7, loc="upper right")
-    for ax in (a1, a2):
+    a3.plot(t, tr.v_act_v[0] - eq11, color="tab:red", lw=1, label="firmware − Eq. 11")
+    a3.set_ylabel("residual (V)")
+    a3.set_xlabel("t (s)")
+    for ax in (a1, a2, a3):
         ax.grid(alpha=0.3)
-    fig.tight_layout()
-    fig.savefig(path)
-    plt.close(fig)
+        legend_outside(ax, fontsize=7)
+    fig.suptitle(
+        "DELAY law (samples=250, amplitude 3 V) at 1 Hz against Eq. 11 with φ = 3π/2", fontsize=9
+    )
+    save(fig, path, dpi=100)
     return path
 
 
