@@ -42,7 +42,8 @@ SHORTER = [
     ("--duration 10", "--duration 2"),
     ("--duration 5", "--duration 2"),
     ("--revolutions 3", "--revolutions 1.2"),
-    ("DURATION=600", "DURATION=3"),
+    # 10 s: under that, the stream's start trips the soak's 90 % frame bound
+    ("DURATION=600", "DURATION=10"),
     (", 30, ", ", 2, "),
     ("table1(5,", "table1(2,"),
 ]
