@@ -20,6 +20,7 @@ from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from types import TracebackType
 
+from . import contract
 from .errors import DeviceError, MalformedLine, ProtocolMismatchError, ReplyTimeout, UsageError
 from .protocol import (
     PROTO_VERSION,
@@ -39,7 +40,8 @@ ResetCallback = Callable[["Rig", str | None, str], None]
 
 # The output calibration: read-only to `set` (one point alone moves the 0 V
 # code), written all four at once by `outcal` and remembered as one entry.
-OUTPUT_CAL_NAMES = ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
+# In table order, which is `outcal`'s argument order: code_a, volts_a, code_b, volts_b.
+OUTPUT_CAL_NAMES = tuple(p.name for p in contract.PARAMS if p.name.startswith("out.cal_"))
 _OUTCAL_KEY = "outcal"
 
 

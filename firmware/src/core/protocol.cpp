@@ -3,7 +3,6 @@
 #include <string.h>
 
 #include "crc16.h"
-#include "firmware_types.h"
 #include "version.h"
 
 namespace meeso {
@@ -441,8 +440,10 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put(t.port_name());
 }
 
-const char kHelp[] =
-    "id status off dc sine square delay params param get set outcal stream clear ping reset echo help";
+// id, status, the mode commands (from the contract), then the other commands.
+#define MEESO_X(id, name, prefix, keys) name " "
+const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset echo help";
+#undef MEESO_X
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   const Token& c = tok[0];
