@@ -15,7 +15,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .ports import list_ports
+from .device.ports import list_ports
 
 
 def _say(msg: str) -> None:
@@ -24,9 +24,9 @@ def _say(msg: str) -> None:
 
 def _rig_demo(out_dir: Path) -> list[Path]:
     # The library, not the CLI: the demo sits below the CLI in the layers (architecture.md).
-    from . import connect
-    from .csvlog import CsvLog
-    from .plot import plot_log
+    from .device.connect import connect
+    from .tools.csvlog import CsvLog
+    from .tools.plot import plot_log
 
     _say("an Arduino Due is attached: identifying it and recording 5 s of telemetry")
     _say("(the demo leaves the mode as it is; choose a law with `meeso square ...` etc.)")
@@ -106,7 +106,7 @@ def _bench_demo(out_dir: Path, trials: int) -> list[Path]:
     scenario = Path(__file__).resolve().parents[2] / "sim" / "scenarios" / "delay_law_1hz.json"
     _say(f"running {scenario.name}: the DELAY law at 1 Hz with the firmware in the loop")
     trace = run_scenario(scenario, out_dir / "delay_law_1hz", progress=True)
-    from .plot import plot_trace
+    from .tools.plot import plot_trace
 
     fig2 = plot_trace(trace, out_dir / "delay_law_1hz.png")
     return [out_dir / "table1.txt", out_dir / "table1.json", fig1, trace, fig2]

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pytest
-from meeso.field_sources import RotatingDipole, SteeredMagnet
+from meeso.vbench.field_sources import RotatingDipole, SteeredMagnet
 
 if TYPE_CHECKING:
     from conftest import Cli

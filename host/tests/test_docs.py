@@ -239,7 +239,7 @@ def _shorter(text: str) -> str:
 @pytest.fixture(scope="module")
 def docs_env(tmp_path_factory: pytest.TempPathFactory, native_lib: str) -> Iterator[dict[str, str]]:
     """A user's shell: cwd with the repo's sim/ and .venv, and one `meeso bench` running."""
-    from meeso.ports import list_ports
+    from meeso.device.ports import list_ports
 
     if list_ports():
         pytest.skip("a real Arduino Due is attached: the docs test would drive it, not the bench")

@@ -70,7 +70,7 @@ def test_telemetry_plot(cli: Cli, tmp_path: Path, saved: list[tuple[str, list[st
 def test_trace_plot_of_the_delay_law_has_the_residual_panel(
     tmp_path: Path, saved: list[tuple[str, list[str]]], native_lib: str
 ) -> None:
-    from meeso.plot import plot_file
+    from meeso.tools.plot import plot_file
     from meeso_sim.scenario import run_scenario
 
     sc = json.loads((REPO / "sim/scenarios/delay_law_1hz.json").read_text())

@@ -35,7 +35,7 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_run(args)
     if getattr(args, "bench_cmd", None) == "magnet":
         return cmd_bench_magnet(args)
-    from ..ports import bench_links, claim_bench_link, control_path, release_bench_link
+    from ..device.ports import bench_links, claim_bench_link, control_path, release_bench_link
     from ..vbench import run_bench_process
 
     published = args.link is None  # the default links are the ones `--port auto` looks for
@@ -79,8 +79,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def _bench_control(port: str) -> str:
     """The control socket of the bench `port` names (auto: the one running bench)."""
+    from ..device.ports import control_path, running_benches
     from ..errors import NoBoardError, SeveralBoardsError
-    from ..ports import control_path, running_benches
 
     benches = running_benches()
     if port != "auto":
@@ -123,7 +123,7 @@ def cmd_bench_run(args: argparse.Namespace) -> int:
         raise UsageError(f"scenario file {scenario} does not exist")
     mod = _sim("scenario")
     trace = mod.run_scenario(scenario, Path(args.out), progress=not args.quiet)
-    from ..plot import plot_trace
+    from ..tools.plot import plot_trace
 
     png = plot_trace(trace)
     emit(args, {"trace": str(trace), "png": str(png)}, f"wrote {trace} and {png}")
@@ -173,8 +173,8 @@ def cmd_sim_table1(args: argparse.Namespace) -> int:
 
 
 def cmd_flash(args: argparse.Namespace) -> int:
-    from ..flash import DEFAULT_FQBN, flash
-    from ..ports import resolve_port
+    from ..device.ports import resolve_port
+    from ..tools.flash import DEFAULT_FQBN, flash
 
     port = resolve_port(args.port, allow_bench=False)  # never "flash" the virtual bench
     cmd = flash(

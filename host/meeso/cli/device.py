@@ -10,10 +10,10 @@ from pathlib import Path
 from typing import Any
 
 from .. import contract
+from ..device.ports import list_ports
+from ..device.protocol import Reply, fault_names
+from ..device.rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value, parse_value
 from ..errors import UsageError
-from ..ports import list_ports
-from ..protocol import Reply, fault_names
-from ..rig import OUTPUT_CAL_NAMES, ParamInfo, Rig, Value, parse_value
 from .common import EXIT_OK, connect, emit
 
 
@@ -27,7 +27,7 @@ def _reply_text(reply: Reply) -> str:
 
 
 def cmd_ports(args: argparse.Namespace) -> int:
-    from ..ports import running_benches
+    from ..device.ports import running_benches
 
     ports = list_ports()
     benches = running_benches()

@@ -10,9 +10,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-from ..csvlog import CsvLog, OutputCalibration
 from ..errors import ConnectionProblem, UsageError
-from ..live import UdpJsonSink, frame_record, monitor_line, monitor_screen, write_mat
+from ..tools.csvlog import CsvLog, OutputCalibration
+from ..tools.live import UdpJsonSink, frame_record, monitor_line, monitor_screen, write_mat
 from .common import EXIT_OK, Progress, connect, emit
 
 
@@ -163,12 +163,12 @@ def cmd_stream(args: argparse.Namespace) -> int:
         sink.close()
         data["plotjuggler"] = {"target": f"{sink.addr[0]}:{sink.addr[1]}", "sent": sink.sent}
     if mat_out is not None:
-        from ..csvlog import read_log
+        from ..tools.csvlog import read_log
 
         meta, cols = read_log(out)
         data["mat"] = str(write_mat(mat_out, meta, cols))
     if args.plot:
-        from ..plot import plot_log
+        from ..tools.plot import plot_log
 
         data["png"] = str(plot_log(out, Path(args.plot_out) if args.plot_out else None))
     text = (
@@ -189,7 +189,7 @@ def cmd_stream(args: argparse.Namespace) -> int:
 
 
 def cmd_monitor(args: argparse.Namespace) -> int:
-    from ..plot import mode_summary
+    from ..tools.plot import mode_summary
 
     if args.duration is not None and args.duration <= 0:
         raise UsageError("--duration must be positive (leave it out to watch until Ctrl-C)")
@@ -242,7 +242,7 @@ def cmd_monitor(args: argparse.Namespace) -> int:
 
 
 def cmd_plot(args: argparse.Namespace) -> int:
-    from ..plot import plot_file
+    from ..tools.plot import plot_file
 
     png = plot_file(Path(args.file), Path(args.out) if args.out else None)
     emit(args, {"png": str(png)}, f"wrote {png}")

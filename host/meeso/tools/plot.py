@@ -14,8 +14,8 @@ import json
 import math
 from pathlib import Path
 
+from ..errors import UsageError
 from .csvlog import read_log
-from .errors import UsageError
 
 TRACE_HEADER = "t_s,magnet_angle_rad"
 MODE_KEYS = {
@@ -64,7 +64,7 @@ def mode_summary(mode: str, values: dict[str, str]) -> str:
 
 
 def plot_log(csv_path: Path, png_path: Path | None = None) -> Path:
-    from .notebook_figures import legend_outside, new_figure, save
+    from ..notebook_figures import legend_outside, new_figure, save
 
     if _kind(csv_path) != "telemetry":
         raise UsageError(f"{csv_path} is a simulator trace; use plot_trace (meeso plot does)")
@@ -147,7 +147,7 @@ def plot_trace(trace_csv: Path, png_path: Path | None = None, window_s: float = 
     """A simulator trace: the law's first window_s seconds on one shared time axis
     (field, volts, for DELAY the residual against Eq. 11, angle), the robot's
     position over the whole run below."""
-    from .notebook_figures import legend_outside, new_figure, save
+    from ..notebook_figures import legend_outside, new_figure, save
 
     cols = _read_trace(trace_csv)
     out = png_path or trace_csv.with_suffix(".png")

@@ -34,6 +34,8 @@ from typing import Any, TypeVar
 
 import numpy as np
 
+from ..device.protocol import format_value
+from ..native import NativeFirmware, NativeState
 from .field_sources import (
     FieldSource,
     FieldTuple,
@@ -42,8 +44,6 @@ from .field_sources import (
     calibration_params,
     load_source,
 )
-from .native import NativeFirmware, NativeState
-from .protocol import format_value
 
 T = TypeVar("T")
 TICK_S = 0.001

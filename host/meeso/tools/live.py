@@ -14,8 +14,8 @@ import socket
 from pathlib import Path
 from typing import Any
 
-from .errors import UsageError
-from .protocol import TelemetryFrame, fault_names
+from ..device.protocol import TelemetryFrame, fault_names
+from ..errors import UsageError
 
 PLOTJUGGLER_PORT = 9870  # PlotJuggler's UDP server default
 LOCK_NAMES = ("none", "acquiring", "locked")
