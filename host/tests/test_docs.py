@@ -92,6 +92,7 @@ COMMANDS: dict[str, Check] = {
     "meeso bench run sim/scenarios/delay_law_1hz.json --out out/": Check(
         r"wrote out/trace\.csv.*out/trace\.png", files=("out/trace.csv", "out/trace.png")
     ),
+    "meeso params --offline": Check(r"sup\.host_timeout_ms .*tele\.rate_hz .*term\.echo"),
     "meeso monitor --duration 2": Check(r"theta .* deg .*lock locked .*monitor ended"),
     # docs/calibration.md
     "meeso params --json > rig.json": Check(r"^$", json_file="rig.json"),
@@ -141,6 +142,7 @@ RUN_ELSEWHERE = {
     "make demo": "host/tests/test_demo.py runs the demo's entry point (meeso.demo.main)",
     "make bench": "a benchmark target (minutes of CPU): it prints figures, it asserts nothing",
     "make target-test": "a step of `make test` (the QEMU comparison)",
+    "make generate": "its check, `make check-generated`, is the first step of `make test`",
     "make target-bench": "a step of `make bench` (the Cortex-M3 budget under QEMU)",
 }
 

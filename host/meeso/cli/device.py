@@ -177,8 +177,9 @@ def _restore(rig: Rig, path: Path) -> dict[str, Value]:
 def _param_json(p: ParamInfo) -> dict[str, Any]:
     """A parameter with numbers as JSON numbers (an enum's value stays its name)."""
     d = asdict(p)
-    for key in ("min", "max", "value"):
-        d[key] = parse_value(d[key])
+    for key in ("min", "max", "value", "default"):
+        if isinstance(d.get(key), str):
+            d[key] = parse_value(d[key])
     return d
 
 
