@@ -23,12 +23,12 @@ APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
                 qemu-system-arm clang libclang-rt-14-dev python3-venv git \
                 libegl1 libegl-mesa0 libgl1-mesa-dri libgl1
 
-.PHONY: help setup apt venv native native-san test test-native test-python test-hil fuzz lint \
+.PHONY: help setup apt venv native native-lib native-san test test-native test-python test-hil fuzz lint \
         target-test target-bench bench demo soak mutate firmware flash clean generate check-generated
 
 help:
 	@echo "make setup         install Debian packages + .venv (idempotent)"
-	@echo "make demo          virtual-bench demo: the paper's Table 1 with the firmware in the loop"
+	@echo "make demo          virtual-bench demo: Table 1 simulated with the firmware in the loop"
 	@echo "make test          every test: generated files fresh, native gtest (+ASan/UBSan), fuzz, target (QEMU), Python, hil_tests"
 	@echo "make generate      rewrite the files generated from firmware/contract/contract.toml (commit them)"
 	@echo "make check-generated  fail if a committed generated file differs from the contract"
@@ -65,6 +65,10 @@ $(NATIVE)/build.ninja: firmware/CMakeLists.txt
 
 native: $(NATIVE)/build.ninja
 	cmake --build $(NATIVE) -j $(JOBS)
+
+# Only the library the bench and the simulator load (make demo needs no test binaries).
+native-lib: $(NATIVE)/build.ninja
+	cmake --build $(NATIVE) -j $(JOBS) --target meeso_native
 
 $(NATIVE_SAN)/build.ninja: firmware/CMakeLists.txt
 	cmake -S firmware -B $(NATIVE_SAN) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMEESO_SANITIZE=ON
@@ -132,7 +136,7 @@ mutate: venv native
 	nice $(PY) firmware/tools/mutate_core.py --work $(BUILD)/mutate/core
 	nice $(PY) host/tools/mutate_python.py --work $(BUILD)/mutate/python --max-children $(JOBS)
 
-demo: setup
+demo: apt venv native-lib
 	$(PY) -m meeso.demo --out $(BUILD)/demo --trials 5
 
 # ------------------------------------------------------- real hardware ------

@@ -56,6 +56,7 @@ const Row kDoc[] = {
     {"sup.host_timeout_ms", 'i', "ms", 0, 60000, "0"},
     {"tele.rate_hz", 'i', "Hz", 0, 1000, "0"},
     {"table.phase_deg", 'f', "deg", -360, 360, "0"},
+    {"term.echo", 'b', "-", 0, 1, "0"},
 };
 const size_t kDocCount = sizeof kDoc / sizeof kDoc[0];
 

@@ -74,6 +74,7 @@ class Firmware : private CommandTarget {
   float by_ut() const { return last_.by_ut; }
   bool amp_enabled() const { return amp_on_; }
   const Config& config() const { return cfg_; }
+  bool echo_on() const { return accepted_.term.echo != 0; }  // term.echo as the background has it
   bool change_waiting() const { return mailbox_full_; }
   const Mlx90393Driver& driver() const { return driver_; }
   const PhaseTracker& tracker() const { return tracker_; }
@@ -105,6 +106,7 @@ class Firmware : private CommandTarget {
   bool queue_line_();        // hands line_ to the link or keeps it pending
   void queue_event_();       // boot banner / fault events into line_
   void handle_rx_();
+  void echo_(uint8_t byte, size_t pending_before);
 
   Board& board_;
   Mlx90393Driver driver_;
@@ -115,6 +117,7 @@ class Firmware : private CommandTarget {
   Supervisor supervisor_;
   TelemetryQueue telemetry_;
   LineReader reader_;
+  bool echo_prev_cr_;  // term.echo: the last byte was '\r' (its '\n' is echoed with it)
 
   Config cfg_;       // the tick's configuration
   Config accepted_;  // service's view: cfg_ plus the change it posted

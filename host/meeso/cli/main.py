@@ -19,7 +19,9 @@ from .common import (
     EXIT_CONNECTION,
     EXIT_DEVICE,
     EXIT_INTERRUPTED,
+    EXIT_OK,
     EXIT_USAGE,
+    add_connection_options,
     common_options,
 )
 
@@ -32,7 +34,10 @@ examples:
   meeso delay --samples 250                 the paper's experiment (Eq. 13)
   meeso stream --duration 10 --rate 1000 --out run.csv --plot
   meeso calibrate sensor --revolutions 3
-  meeso bench                               virtual bench on a pty (then --port /dev/pts/N)
+  meeso monitor                             live terminal view (angle, field, volts, lock, faults)
+  meeso bench                               virtual bench on a pty (found by --port auto)
+  meeso bench magnet --hz 0 --angle-deg 0   hold the bench's magnet still (practise calibrate zero)
+  meeso --port /dev/ttyACM1 info            connection options go before or after the command
   meeso sim table1 --trials 5 --out build/demo
 
 exit codes: 0 ok, 1 device error, 2 usage, 3 connection problem
@@ -49,6 +54,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"meeso {__version__}")
     parser.add_argument("--verbose", "-v", action="store_true", help="log protocol details")
+    add_connection_options(parser, defaults=True)
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
     common = common_options()
     device.add_parsers(sub, common)
@@ -81,6 +87,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("meeso: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
+    except BrokenPipeError:
+        # `meeso params --json | head`: the reader left; nothing more to say
+        sys.stderr.close()
+        return EXIT_OK
 
 
 if __name__ == "__main__":
