@@ -4,7 +4,7 @@
   table) is listed in COMMANDS below with the output that proves it worked, and is
   run against a `meeso bench` started as the README says; or the doc marks it
   ``needs a rig`` (a board, arduino-cli) or ``interactive`` (a terminal program,
-  checked by tools/terminal_check.sh). A command added to a doc and not here fails
+  checked by hil_tests/manual/terminal_check.sh). A command added to a doc and not here fails
   `test_every_documented_command_is_checked`; a command edited in a doc no longer
   matches and fails the same way; a command the CLI no longer accepts fails its run.
 - Long runs are shortened the way a user would (`--trials 30` -> 2, `--duration 10`

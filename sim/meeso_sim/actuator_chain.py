@@ -68,7 +68,7 @@ class ActuatorChain:
             return lag
         if ip.moment_model == "relax":
             # back-relaxation: the full response at first, (1 - r) of it under a sustained
-            # voltage, i.e. 1 - r/(1 + s·τ2). (The facts sheet's 1 - r·τ2 s/(1 + τ2 s) has the
+            # voltage, i.e. 1 - r/(1 + s·τ2). (An earlier draft's 1 - r·τ2 s/(1 + τ2 s) has the
             # opposite limits: full at DC, reduced at high frequency.)
             r = ip.relax_fraction
             relax = ct.tf([ip.tau2_s, 1.0 - r], [ip.tau2_s, 1.0])

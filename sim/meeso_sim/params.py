@@ -1,9 +1,10 @@
 """Every physical value the simulator uses, in SI, each with its provenance.
 
-Provenance tags: [P §n] the paper (see docs/reproducing-the-paper.md), [S] a public source,
+Provenance tags: [P §n] the paper (docs/reference/paper.md §n), [S] a public source,
 [C] computed from cited numbers, [M] recollection not confirmed, [A] assumption,
 [CAL] chosen by the calibration in docs/simulation.md (constant-voltage results and the
-experimental step sizes only; never the sine/square outcomes).
+experimental step sizes only; never the sine/square outcomes). "gait-numbers §n" is section n
+of docs/reference/gait-numbers.md, where the magnet, IPMC and friction numbers are sourced.
 
 All values are frozen dataclasses; use dataclasses.replace() for variants.
 """
@@ -81,7 +82,7 @@ class FootParams:
 class BodyParams:
     """The IPMC body between the feet (an inextensible constant-curvature arc)."""
 
-    length_m: float = 25e-3  # [A] facts §8 default L_b
+    length_m: float = 25e-3  # [A] gait-numbers §8 default L_b
     ei_n_m2: float = 2.0e-6  # [CAL] bending stiffness; must exceed the gravity fold limit (§sim)
     # Side-view shape of the strip between the clamps for given end slopes: "sine" (half-
     # and full-sine, the shapes of a strip compressed beyond its Euler load, as the feet's
@@ -101,7 +102,7 @@ class BodyParams:
 class ActuatorParams:
     """The external rotating actuation magnet (treated as a point dipole) [P §1, §3]."""
 
-    moment_am2: float = 33.0  # [M] K&J DY0X0 read as 1.5" x 1" N52 cylinder (facts §2); [A]
+    moment_am2: float = 33.0  # [M] K&J DY0X0 read as 1.5" x 1" N52 cylinder (gait-numbers §2); [A]
     height_m: float = 0.220  # [CAL] height of its centre above the robot's foot axes
     x_m: float = 0.0  # [P §3] the robot passes under it at x = 0
     # Sense: + angle (drive sense) turns the dipole clockwise in the side view (x right, z up),
@@ -110,11 +111,12 @@ class ActuatorParams:
 
 @dataclass(frozen=True)
 class FrictionParams:
-    """Magnet-in-silicone feet on the trough [A]; facts §8 defaults, scatter for foot defects."""
+    """Magnet-in-silicone feet on the trough [A]; gait-numbers §8 defaults, scatter for foot
+    defects."""
 
     mu_static: float = 0.35  # [A]
     mu_kinetic: float = 0.3  # [A]
-    scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, facts §8)
+    scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, gait-numbers §8)
     # Linear drag on a sliding foot in every medium, N per m/s [A]: small (a foot's Stokes
     # drag in water is ~1e-4); it makes the split unique when both feet slide.
     viscous_n_s_m: float = 1e-4
@@ -139,7 +141,7 @@ class NoiseParams:
 
 @dataclass(frozen=True)
 class IpmcParams:
-    """IPMC electrical and electromechanical response (facts §4)."""
+    """IPMC electrical and electromechanical response (gait-numbers §4)."""
 
     r_series_ohm: float = 12.0  # [S] ~12-14 Ω effective, Shahinpoor & Kim fig. 2.2
     c_double_layer_f: float = 0.015  # [A] gives R·C ≈ 0.18 s, inside the 0.05-1 s range [M]
@@ -147,9 +149,9 @@ class IpmcParams:
     # moment model: "linear" (M = m0·V, the paper's WEBOTS model), "lag" (M = m0·V/(1+sτ1)),
     # "relax" (lag times the back-relaxation factor 1 - r·τ2 s/(1 + τ2 s)).
     moment_model: str = "linear"
-    tau1_s: float = 0.2  # [A] facts §4, 0.1-0.5 s
-    tau2_s: float = 30.0  # [A] facts §4, 10-60 s
-    relax_fraction: float = 0.3  # [A] facts §4, r in [0, 0.5]: the share lost under DC
+    tau1_s: float = 0.2  # [A] gait-numbers §4, 0.1-0.5 s
+    tau2_s: float = 30.0  # [A] gait-numbers §4, 10-60 s
+    relax_fraction: float = 0.3  # [A] gait-numbers §4, r in [0, 0.5]: the share lost under DC
 
 
 @dataclass(frozen=True)
@@ -190,7 +192,7 @@ class Model3dParams:
     """
 
     n_segments: int = 15  # [P Eq. 9] N rigid elements, N - 1 torsional springs k = nEI/L
-    strip_width_m: float = 5e-3  # [A] IPMC strip width (facts: w = 3-5 mm)
+    strip_width_m: float = 5e-3  # [A] IPMC strip width (gait-numbers §4: w = 3-5 mm)
     strip_thickness_m: float = 0.2e-3  # [M] hydrated Nafion-117 IPMC, 0.18-0.22 mm
     strip_density_kg_m3: float = 2000.0  # [A] Nafion (~2.0 g/cm³) with thin Pt electrodes
     joint_damping_n_m_s: float = 1e-7  # [A] light, numerical; the strip's own losses are unknown
@@ -204,7 +206,7 @@ class Model3dParams:
     trough_diameter_m: float = 14e-3  # [P §1] half-cylindrical trough
     trough_facets: int = 24  # [S] MuJoCo: boxes on the arc (7.5 deg facets, 180 deg)
     trough_x_range_m: tuple[float, float] = (-0.08, 0.14)  # [A] covers the 0-60 mm run
-    mu: float = 0.35  # [A] one MuJoCo coefficient between the facts' mu_s 0.4 and mu_k 0.3
+    mu: float = 0.35  # [A] one MuJoCo coefficient between mu_s 0.4 and mu_k 0.3 (gait-numbers §8)
     # contacts: stiff enough for ~5 µm penetration, timeconst >= 2 dt (MuJoCo's refsafe) [S]
     solref_timeconst_s: float = 0.004
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.0001)  # [S] MuJoCo docs, width 0.1 mm
@@ -230,7 +232,7 @@ class SimParams:
     ipmc: IpmcParams = field(default_factory=IpmcParams)
     stage: StageParams = field(default_factory=StageParams)
     sensor: SensorParams = field(default_factory=SensorParams)
-    dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (facts §8)
+    dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (gait-numbers §8)
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1
@@ -250,8 +252,8 @@ DEFAULT = SimParams()
 
 
 def dimensionless(p: SimParams = DEFAULT) -> dict[str, float]:
-    """The groups of facts §7 at x = 0: Pi (magnetic torque / bending), Lambda (lift / weight),
-    beta (IPMC arch half-angle at 3 V)."""
+    """The groups of gait-numbers §7 at x = 0: Pi (magnetic torque / bending), Lambda (lift /
+    weight), beta (IPMC arch half-angle at 3 V)."""
     h = p.actuator.height_m
     k = MU0 / (4 * math.pi) * p.actuator.moment_am2 / h**3
     m = p.foot.moment_am2

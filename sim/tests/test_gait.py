@@ -92,7 +92,8 @@ def test_geometry_is_continuous_and_rolls_with_gain_2r() -> None:
     sep = geo.anchor_separation
     assert abs(sep(np.array(eps), np.array(-eps)) - sep(np.array(-eps), np.array(eps))) < 1e-8
     # small-angle rocking gain -dS/dalpha = 2R for an arch (feet +alpha, -alpha) of feet
-    # tipping on their base (facts sheet §8); the clamps and the strip add only second order
+    # tipping on their base (docs/reference/gait-numbers.md §8); the clamps and the strip add
+    # only second order
     h = 1e-4
     gain = -(sep(np.array(h), np.array(-h)) - sep(np.array(-h), np.array(h))) / (2 * h)
     np.testing.assert_allclose(gain, 2 * DEFAULT.foot.radius_m, rtol=1e-3)

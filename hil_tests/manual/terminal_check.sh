@@ -7,7 +7,7 @@
 # tmux picocom). Exits non-zero if an expected reply is missing from the screen.
 set -euo pipefail
 
-here=$(cd "$(dirname "$0")/.." && pwd)
+here=$(cd "$(dirname "$0")/../.." && pwd)
 meeso=${MEESO:-$here/.venv/bin/meeso}
 python=${PYTHON:-$here/.venv/bin/python}
 terminal=${TERMINAL:-picocom}
