@@ -82,7 +82,7 @@ TEST(Protocol, RequestIdIsEchoedAndCrcAccepted) {
   FakeTarget t;
   EXPECT_EQ("@7 ok set sine.amplitude_v=2.5", run(t, with_crc("@7 set sine.amplitude_v 2.5")));
   EXPECT_EQ(2.5f, t.cfg.law.sine_amplitude_v);
-  EXPECT_EQ("@Ab3 ok params count=33", run(t, "@Ab3 params"));
+  EXPECT_EQ("@Ab3 ok params count=34", run(t, "@Ab3 params"));
   // Lower-case hex in the request CRC is fine too.
   std::string l = with_crc("@x ping");
   for (auto& c : l) c = static_cast<char>(tolower(c));
@@ -176,7 +176,7 @@ TEST(Protocol, GetSetParam) {
             "meaning=Eq. 13's k in 1 ms ticks (the paper's 250: a quarter turn at 1 Hz)", run(t, "param 8"));
   EXPECT_EQ("ok param index=15 name=cal.w_xx type=f unit=1/uT min=-1 max=1 value=0.001 default=0.001 ro=0 "
             "meaning=whitening matrix W, row x col x (identity/1000: ~1 mT -> unit circle)", run(t, "param 15"));
-  EXPECT_EQ("err 3 E_RANGE index=33 allowed [0,32]", run(t, "param 33"));
+  EXPECT_EQ("err 3 E_RANGE index=34 allowed [0,33]", run(t, "param 34"));
   EXPECT_TRUE(starts(run(t, "param x"), "err 2 E_ARG "));
 }
 

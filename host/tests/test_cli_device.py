@@ -112,7 +112,7 @@ def test_params_table(cli: Cli) -> None:
         "sine.offset_v",
     ]
     assert names[-3:] == ["tele.rate_hz", "table.phase_deg", "term.echo"]
-    assert len(names) == 33
+    assert len(names) == 34
     by = {p["name"]: p for p in d}
     # numbers are JSON numbers (an enum's value stays its name)
     assert by["square.phase_deg"]["value"] == 270

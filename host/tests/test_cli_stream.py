@@ -60,7 +60,7 @@ def test_stream_5s_at_1khz_has_no_gaps(cli: Cli, tmp_path: Path) -> None:
     ):
         assert key in text
     assert "# param square.phase_deg=270" in text
-    assert sum(1 for h in header if h.startswith("# param ")) == 33
+    assert sum(1 for h in header if h.startswith("# param ")) == 34
     assert all(len(row) == len(COLUMNS) for row in rows)
 
 
