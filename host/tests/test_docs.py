@@ -32,7 +32,7 @@ from meeso.cli.main import build_parser
 REPO = Path(__file__).resolve().parents[2]
 DOCS = [REPO / "README.md", *sorted((REPO / "docs").glob("*.md"))]
 SHELL_LANGS = {"bash", "sh", "shell", "console"}
-MARKS = ("needs a rig", "interactive")
+MARKS = ("needs a rig", "interactive", "needs a cluster")
 VENV_BIN = Path(sys.executable).parent
 
 # Shorter runs of the same commands (documented figures are for 30 trials).
@@ -138,6 +138,22 @@ COMMANDS: dict[str, Check] = {
 
 # Not run here, with the reason; each is run by make test itself.
 RUN_ELSEWHERE = {
+    "meeso sim search --budget 200 --trials 10 --out out/search": (
+        "sim/tests/test_search.py runs a small search through the same entry point"
+    ),
+    "meeso sim sweep ... --executor dask --scheduler tcp://HOST:8786": (
+        "sim/tests/test_executor.py runs sweeps on a two-worker LocalCluster"
+    ),
+    "make mutate": "the mutation run (~25 min of CPU, not part of `make test`)",
+    "python3 firmware/tools/mutate_core.py --list": "part of `make mutate`",
+    "python3 firmware/tools/mutate_core.py --only pt-lock-on-unlock-threshold --verbose": (
+        "part of `make mutate`"
+    ),
+    ".venv/bin/python host/tools/mutate_python.py --only laws": "part of `make mutate`",
+    "python3 firmware/tools/mutate_core.py --only sup-sensor-faults-ignored,vl-square-phase-sign "
+    '--then ".venv/bin/pytest -q -x hil_tests/test_sensor_faults.py hil_tests/test_law_phase.py"': (
+        "part of `make mutate`"
+    ),
     "make test": "this test runs inside `make test`",
     "make demo": "host/tests/test_demo.py runs the demo's entry point (meeso.demo.main)",
     "make bench": "a benchmark target (minutes of CPU): it prints figures, it asserts nothing",
@@ -176,6 +192,8 @@ def _blocks(path: Path) -> Iterator[DocBlock]:
 
 
 def _split_comment(line: str) -> tuple[str, str]:
+    if line.startswith("#"):  # a whole-line comment
+        return "", line[1:]
     m = re.search(r"\s+#\s", line)
     return (line[: m.start()], line[m.end() :]) if m else (line, "")
 
@@ -322,7 +340,10 @@ def test_documented_command_runs_on_the_bench(docs_env: dict[str, str], text: st
 
 def test_python_blocks_run_on_the_bench(docs_env: dict[str, str]) -> None:
     blocks = [
-        (b.doc, "\n".join(b.lines)) for path in DOCS for b in _blocks(path) if b.lang == "python"
+        (b.doc, "\n".join(b.lines))
+        for path in DOCS
+        for b in _blocks(path)
+        if b.lang == "python" and not any(m in (b.lines or [""])[0] for m in MARKS)
     ]
     assert len(blocks) >= 3
     for doc, code in blocks:

@@ -56,7 +56,7 @@ class BatchTask:
     stop_x_mm: float | None = 62.0
     frequency_hz: float = 1.0
     model: str = "reduced"
-    medium: str | None = None  # the 3-D model's medium (None: its default)
+    medium: str | None = None  # "paper" or "rig" (None: the model's default)
     with_cost: bool = False  # also the IPMC energy / active time per revolution
     progress: bool = False  # inner progress bars (only when run in this process)
     label: str = "sim"
@@ -73,14 +73,8 @@ class TaskResult:
 def run_task(task: BatchTask) -> TaskResult:
     """Pure: the same task gives the same result on any machine or worker."""
     sched = FrequencySchedule(task.frequency_hz)
-    # the 3-D model's keywords only when asked: run_batch takes them where it has that model
-    model_kw: dict[str, Any] = {}
-    if task.model != "reduced":
-        import inspect
-
-        if "model" not in inspect.signature(run_batch).parameters:
-            raise ValueError(f"model {task.model!r}: this build has only the reduced model")
-        model_kw = {"model": task.model, "medium": task.medium}
+    # both models take the medium (the reduced one too: water drag and the tether in "rig")
+    model_kw: dict[str, Any] = {"model": task.model, "medium": task.medium}
     res = run_batch(
         list(task.laws),
         len(task.trial_seeds),

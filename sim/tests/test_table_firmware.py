@@ -73,7 +73,9 @@ def test_a_square_table_runs_as_fast_as_the_square_law(native_firmware_available
         LawSpec("square", amplitude_v=3.0, phase_deg=270.0),
         LawSpec("table", table_mv=square_table_mv(3.0, 270.0), phase_deg=0.0),
     ]
-    res = run_trials(laws, trial_seeds_for(5, 4), "firmware", duration_s=8.0, stop_x_mm=None)
+    # 8 trials of 12 s: the two-pitch model's stick-slip is chaotic enough that 4 trials of
+    # 8 s differ by 1.6 % between two equal laws (8 x 12 s: 0.1 %)
+    res = run_trials(laws, trial_seeds_for(5, 8), "firmware", duration_s=12.0, stop_x_mm=None)
     sq, tab = (np.mean(speed_at_x0(res.gait.t_s, res.gait.x_mm[sl])) for sl in res.slices)
     assert np.isfinite(sq) and sq > 1.5
     assert abs(tab - sq) / sq < 0.01, (sq, tab)
