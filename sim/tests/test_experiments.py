@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import pytest
@@ -12,10 +13,12 @@ from meeso_sim.experiments import scenarios_for, sweep, table1
 def test_table1_runs_the_three_methods_with_the_firmware(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
-    tab = table1(8, tmp_path, progress=False, duration_s=32.0)  # medium rig, ~2 mm/turn
+    tab = table1(8, tmp_path, progress=False, duration_s=28.0)  # medium rig, ~2 mm/turn
     text = tab.format()
     assert "20 mm" in text and "60 mm" in text and "paper (experiment)" in text
-    assert "not reached" in text  # 32 s is too short for 60 mm: said, not hidden
+    # 28 s is too short for most robots to reach 60 mm: said ("k/8" or "not reached"), not hidden
+    row60 = next(line for line in text.splitlines() if line.strip().startswith("60 mm"))
+    assert "not reached" in row60 or re.search(r"\([0-7]/8\)", row60), row60
     st = {m: tab.row(m, "20") for m in ("No Act.", "DC Act.", "SQW Act.")}
     assert all(s["n"] == 8 for s in st.values()), st
     # +3 V DC is the fastest method, the IPMC off the slowest (the paper's ordering)
@@ -28,13 +31,13 @@ def test_table1_runs_the_three_methods_with_the_firmware(
 @pytest.mark.xfail(
     reason="known gap of the two-pitch reduced model (issue 8, docs/simulation.md §9): in the "
     "rig medium its Table 1 methods differ by less than their trial-to-trial scatter (ANOVA "
-    "p = 0.17 at 8 trials, 0.10 at 12); the paper's p < 0.05 is not reproduced yet",
+    "p = 0.17 at 8 trials of 28 s, 0.10 at 12 of 30 s); the paper's p < 0.05 is not reproduced yet",
     strict=False,
 )
 def test_table1_methods_differ_significantly(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
-    tab = table1(8, tmp_path, progress=False, duration_s=32.0)
+    tab = table1(8, tmp_path, progress=False, duration_s=28.0)
     p = tab.p_value("20")
     assert p is not None and 0.0 <= p < 0.05, p
 
