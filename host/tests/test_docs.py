@@ -370,7 +370,7 @@ def test_python_blocks_run_on_the_bench(docs_env: dict[str, str]) -> None:
 
 # ------------------------------------------------------- links and paths ----
 LINK = re.compile(r"\]\(([^)#\s]+)(#[^)]*)?\)")
-TOP = ("firmware/", "host/", "sim/", "hil_tests/", "docs/", "tools/", ".ci/")
+TOP = ("firmware/", "host/", "sim/", "hil_tests/", "docs/", ".ci/")
 PATH_SPAN = re.compile(r"`([A-Za-z0-9_.\-/*]+)`")
 
 
