@@ -65,6 +65,13 @@ EQUIVALENT: dict[str, list[tuple[str, str, str]]] = {
         ),
     ],
     "laws": [
+        (
+            r"table_volts\(spec\.table_mv, th, spec\.phase_deg\), -3\.0, 3\.0\)",
+            r"table_volts\(spec\.table_mv, th, spec\.phase_deg\), (None|-4\.0|-3\.0), "
+            r"(None|4\.0|3\.0)\)",
+            "the TABLE clip widened or dropped: LawSpec already refuses points beyond +-3000 mV "
+            "(check_table_mv) and linear interpolation stays between two points",
+        ),
         (DTYPE, DTYPE, "dtype=float dropped: the volts are float64 already"),
         (
             r"np\.(zeros|full)_like\(th",
@@ -142,7 +149,12 @@ PACKAGES = [
     Package(
         "laws",
         "meeso_sim/controllers.py",
-        ["sim/tests/test_ideal_laws.py", "sim/tests/test_firmware_loop.py"],
+        [
+            "sim/tests/test_ideal_laws.py",
+            "sim/tests/test_firmware_loop.py",
+            "sim/tests/test_table_law.py",
+            "sim/tests/test_table_firmware.py",
+        ],
         ["x_ideal_volts", "x_run_ideal", "xǁLawSpecǁ*"],
     ),
     Package("magnetics", "meeso_sim/magnetics.py", ["sim/tests/test_magnetics.py"]),

@@ -60,6 +60,8 @@ def test_tables_are_checked() -> None:
         check_table_mv([0.5])
     with pytest.raises(ValueError, match="3001"):
         LawSpec("table", table_mv=(3001,))
+    # the spec keeps the checked table (a tuple), not the caller's list
+    assert LawSpec("table", table_mv=[1000, -1000]).table_mv == (1000, -1000)
 
 
 def test_csv_rows_of_the_grid_load_unchanged(tmp_path: Path) -> None:
