@@ -15,7 +15,7 @@ JOBS        ?= 2
 # The contract generator needs only the standard library (Python >= 3.11), no venv.
 PYTHON3     ?= python3
 CONTRACT_GEN := firmware/contract/generate.py
-# Seconds per fuzz target (two targets); long runs: make fuzz FUZZ_S=1800.
+# Seconds per fuzz target (two targets, run side by side); the one-hour run: make fuzz FUZZ_S=3600.
 FUZZ_S      ?= 30
 
 APT_PACKAGES := build-essential cmake ninja-build googletest libgtest-dev \
@@ -37,7 +37,7 @@ help:
 	@echo "make bench         protocol round trip, host CPU, simulator sweep timings"
 	@echo "make soak DURATION=600   long 1 kHz telemetry soak on the virtual bench"
 	@echo "make mutate        mutation scores: planted bugs in the firmware core, mutmut on the Python laws"
-	@echo "make fuzz FUZZ_S=1800    the two libFuzzer targets, FUZZ_S seconds each (default 30)"
+	@echo "make fuzz FUZZ_S=3600    the two libFuzzer targets side by side, FUZZ_S seconds each (default 30)"
 	@echo "make firmware / make flash PORT=/dev/ttyACM0   (needs arduino-cli + the SAM core; a board)"
 
 # ---------------------------------------------------------------- setup -----

@@ -225,9 +225,16 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   board->sensor().set_fault(meeso::EmulFault::kStale, false);
   board->sensor().set_fault(meeso::EmulFault::kWrongId, false);
   board->sensor().set_fault(meeso::EmulFault::kUnplug, false);
-  for (uint32_t i = 0; i < kRecoveryTicks; ++i) one_tick(*board, *fw, w, &theta);
-  if (!fw->driver().streaming()) abort();
-  if ((fw->faults_active() & meeso::kSensorFaultMask) != 0) abort();
+  // Done as soon as it streams, fault-free, with a fresh sample since the bus
+  // healed (most inputs recover in a few ticks; the bound is the invariant).
+  const uint32_t healed_tick = w.ticks;
+  uint32_t waited = 0;
+  for (;;) {
+    const bool fault = (fw->faults_active() & meeso::kSensorFaultMask) != 0;
+    if (fw->driver().streaming() && !fault && w.last_fresh_tick > healed_tick) break;
+    if (waited++ == kRecoveryTicks) abort();
+    one_tick(*board, *fw, w, &theta);
+  }
   fw->~Firmware();
   board->~FuzzBoard();
   return 0;

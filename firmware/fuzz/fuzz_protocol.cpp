@@ -114,7 +114,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
       for (int t = 0; t < ticks; ++t) tick(*due, lc, &theta, rate);
     }
   }
-  for (int i = 0; i < 100; ++i) tick(*due, lc, &theta, rate);
+  // A tail long enough for the last command's effect on the DAC, a telemetry
+  // frame at >= 25 Hz and a reset's 20 ms drain cap; longer tails only cost
+  // inputs per second (the tail was most of an input's ticks).
+  for (int i = 0; i < 50; ++i) tick(*due, lc, &theta, rate);
   due->~VirtualDue();
   return 0;
 }
