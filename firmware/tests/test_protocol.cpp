@@ -33,7 +33,16 @@ class FakeTarget : public CommandTarget {
   uint32_t link_bytes_per_s() const override { return link; }
   void reset_after_reply() override { ++resets; }
   TableStore& tables() override { return table_store; }
+  CalState cal_state() const override { return saved; }
+  CalSaveResult save_cal() override {
+    ++saves;
+    if (save_result == CalSaveResult::kOk) ++saved.seq;
+    return save_result;
+  }
   TableStore table_store;
+  CalState saved = {CalSource::kDefaults, 0};
+  CalSaveResult save_result = CalSaveResult::kOk;
+  int saves = 0;
 
   Config cfg;
   StatusView st;
@@ -300,8 +309,11 @@ TEST(Protocol, StatusClearPingResetHelp) {
   EXPECT_EQ(
       "ok status mode=off lock=locked theta_rad=4.7124 freq_hz=-1.000 v_cmd_v=3.0000 dac_code=4095 "
       "faults=4 latched=5 overruns=0 tele_drops=0 rx_drops=0 samples=0 tick=40211 "
-      "table_points=1 table_crc=FBAC",
+      "table_points=1 table_crc=FBAC cal=defaults cal_seq=0",
       run(t, "status"));
+  t.saved.source = CalSource::kFlash;
+  t.saved.seq = 7;
+  EXPECT_TRUE(run(t, "status").find(" table_crc=FBAC cal=flash cal_seq=7") != std::string::npos);
   EXPECT_EQ("ok clear latched=5", run(t, "clear"));
   EXPECT_EQ(1, t.clears);
   EXPECT_EQ("ok ping tick=40211", run(t, "ping"));
@@ -315,6 +327,26 @@ TEST(Protocol, StatusClearPingResetHelp) {
   EXPECT_TRUE(starts(run(t, "ping now"), "err 2 E_ARG "));
   EXPECT_TRUE(starts(run(t, "reset please"), "err 2 E_ARG "));
   EXPECT_EQ(1, t.resets);
+}
+
+TEST(Protocol, SaveOnlyWhileOffAndNotBusy) {
+  FakeTarget t;
+  EXPECT_EQ("ok save cal_seq=1", run(t, "save"));
+  EXPECT_EQ(1, t.saves);
+  t.cfg.mode = Mode::kSine;
+  EXPECT_EQ("err 10 E_SAVE mode=sine: save only while off (send off first); flash unchanged", run(t, "save"));
+  t.cfg.mode = Mode::kOff;
+  t.pending = true;
+  EXPECT_TRUE(starts(run(t, "save"), "err 4 E_BUSY "));
+  t.pending = false;
+  EXPECT_TRUE(starts(run(t, "save 1"), "err 2 E_ARG "));
+  EXPECT_EQ(1, t.saves) << "no refused save reached the flash";
+  t.save_result = CalSaveResult::kFlashError;
+  EXPECT_TRUE(starts(run(t, "save"), "err 10 E_SAVE flash write failed"));
+  t.save_result = CalSaveResult::kNoFlash;
+  EXPECT_EQ("err 10 E_SAVE this board has no calibration flash", run(t, "save"));
+  EXPECT_EQ(0, t.posts) << "save changes no configuration";
+  EXPECT_NE(std::string::npos, (run(t, "help") + " ").find(" save "));
 }
 
 TEST(Protocol, TooLongReplyEchoesAWellFormedId) {

@@ -61,6 +61,7 @@ ERROR_NAMES: dict[int, str] = {
     7: "E_TOOLONG",
     8: "E_READONLY",
     9: "E_TABLE",
+    10: "E_SAVE",
 }
 ERROR_HINTS: dict[str, str] = {
     "E_UNKNOWN": "see `meeso params` for the parameter names or `meeso --help` for commands",
@@ -72,6 +73,7 @@ ERROR_HINTS: dict[str, str] = {
     "E_TOOLONG": "the line exceeded 120 bytes",
     "E_READONLY": "this parameter cannot be set",
     "E_TABLE": "upload the whole table again: table begin, every point with table put, then table commit <crc>",
+    "E_SAVE": "send `off` first (a save is taken only while the output is OFF); if it still fails, the board's flash is at fault",
 }
 E_UNKNOWN = 1
 E_ARG = 2
@@ -82,6 +84,7 @@ E_CRC = 6
 E_TOOLONG = 7
 E_READONLY = 8
 E_TABLE = 9
+E_SAVE = 10
 
 # Telemetry: `T <field> ...` in this order; kind u32 (decimal), fixed (float), hex.
 TELEMETRY_FIELDS: tuple[str, ...] = (

@@ -10,6 +10,8 @@
 
 namespace meeso {
 
+class FlashPages;  // cal_store.h
+
 class Board {
  public:
   // Monotonic time in microseconds. The core samples it, never waits on it.
@@ -36,6 +38,9 @@ class Board {
   // Which host link this is, as `id` reports it: "usb" (the Due's native
   // port), "uart" (the programming port) or "pipe" (native builds).
   virtual const char* port_name() { return "pipe"; }
+  // The two flash pages the calibration is saved in (cal_store.h), or NULL
+  // on a board without them: boot then uses the defaults and `save` is refused.
+  virtual FlashPages* cal_flash() { return 0; }
 
  protected:
   ~Board() {}

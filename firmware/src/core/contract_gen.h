@@ -60,6 +60,7 @@ enum class ErrorCode : uint8_t {
   kTooLong = 7,  // E_TOOLONG
   kReadonly = 8,  // E_READONLY
   kTable = 9,  // E_TABLE
+  kSave = 10,  // E_SAVE
 };
 
 struct SensorConfig {
@@ -170,6 +171,7 @@ struct Config {
   X(kTooLong, "E_TOOLONG") \
   X(kReadonly, "E_READONLY") \
   X(kTable, "E_TABLE") \
+  X(kSave, "E_SAVE") \
 
 // X(TickSnapshot member, kind, digits): the frame's fields after "T", in order
 #define MEESO_TELEMETRY_FIELDS(X) \

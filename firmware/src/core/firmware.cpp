@@ -39,6 +39,7 @@ void Firmware::begin() {
   output_ = OutputStage();
   supervisor_ = Supervisor();
   cfg_ = config_defaults();
+  cal_state_ = cal_boot(board_.cal_flash(), &cfg_);  // the saved calibration, if any
   latency_us_ = latency_us_for_(cfg_);
   accepted_ = cfg_;
   mailbox_ = cfg_;

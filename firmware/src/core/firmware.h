@@ -18,6 +18,7 @@
 #include <stdint.h>
 
 #include "board.h"
+#include "cal_persist.h"
 #include "config.h"
 #include "firmware_types.h"
 // The composition holds the parts by value (no heap). They include
@@ -91,6 +92,8 @@ class Firmware : private CommandTarget {
   uint32_t link_bytes_per_s() const { return board_.link_bytes_per_s(); }
   void reset_after_reply() { reset_after_tx_ = true; }
   TableStore& tables() { return tables_; }
+  CalState cal_state() const { return cal_state_; }
+  CalSaveResult save_cal() { return cal_save(board_.cal_flash(), accepted_, &cal_state_); }
 
   void adopt_(const Config& next, bool clear_latched);
   // The steps of tick(), in order.
@@ -133,6 +136,7 @@ class Firmware : private CommandTarget {
   uint32_t host_seen_ack_;
   uint64_t last_host_us_;
   uint32_t latency_us_;  // phase.latency_ms in us, from the adopted config
+  CalState cal_state_;   // where the calibration came from (boot) / the last save
 
   FieldSample last_;
   bool have_sample_;

@@ -321,6 +321,35 @@ void cmd_outcal(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   for (size_t i = 0; i < 4; ++i) put_named(w, cand, kNames[i], kNames[i] + 4);  // "cal_code_a"
 }
 
+// `save`: the calibration (cal.*, out.cal_*) into the board's flash, only
+// while the output is OFF (docs/calibration.md). The page write blocks this
+// service() call for a few milliseconds, never the tick.
+void cmd_save(Reply& r, CommandTarget& t) {
+  if (refuse_if_busy(r, t)) return;
+  const Config& cfg = t.accepted_config();
+  if (cfg.mode != Mode::kOff) {
+    TextWriter& w = r.err(ErrorCode::kSave);
+    w.put("mode=");
+    param_format_value(cfg, *param_at(static_cast<size_t>(param_find("mode", 4))), w);
+    w.put(": save only while off (send off first); flash unchanged");
+    return;
+  }
+  switch (t.save_cal()) {
+    case CalSaveResult::kOk: {
+      TextWriter& w = r.ok("save");
+      w.put(" cal_seq=");
+      w.put_u32(t.cal_state().seq);
+      return;
+    }
+    case CalSaveResult::kNoFlash:
+      r.err(ErrorCode::kSave).put("this board has no calibration flash");
+      return;
+    case CalSaveResult::kFlashError:
+      r.err(ErrorCode::kSave).put("flash write failed; a boot still loads the previous calibration");
+      return;
+  }
+}
+
 void cmd_get(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   if (n != 2) {
     r.err(ErrorCode::kArg).put("usage: get <name>");
@@ -614,6 +643,10 @@ void cmd_status(Reply& r, CommandTarget& t) {
   w.put_u32(tb.points);
   w.put(" table_crc=");
   w.put_hex(tb.crc, 4);
+  const CalState cs = t.cal_state();
+  w.put(cs.source == CalSource::kFlash ? " cal=flash" : " cal=defaults");
+  w.put(" cal_seq=");
+  w.put_u32(cs.seq);
 }
 
 void cmd_id(Reply& r, CommandTarget& t) {
@@ -636,7 +669,7 @@ void cmd_id(Reply& r, CommandTarget& t) {
 
 // id, status, the mode commands (from the contract), then the other commands.
 #define MEESO_X(id, name, prefix, keys) name " "
-const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset echo help";
+const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal save stream clear ping reset echo help";
 #undef MEESO_X
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
@@ -660,7 +693,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   if (token_is(c, "stream")) return cmd_stream(r, t, tok, n);
   if (n > 1 && (token_is(c, "id") || token_is(c, "status") || token_is(c, "params") ||
                 token_is(c, "clear") || token_is(c, "ping") || token_is(c, "reset") ||
-                token_is(c, "help"))) {
+                token_is(c, "help") || token_is(c, "save"))) {
     TextWriter& w = r.err(ErrorCode::kArg);
     w.put(c.p, c.n);
     w.put(" takes no arguments");
@@ -668,6 +701,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   }
   if (token_is(c, "id")) return cmd_id(r, t);
   if (token_is(c, "status")) return cmd_status(r, t);
+  if (token_is(c, "save")) return cmd_save(r, t);
   if (token_is(c, "params")) {
     TextWriter& w = r.ok("params");
     w.put(" count=");

@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "cal_persist.h"
 #include "config.h"
 #include "params.h"
 #include "table_store.h"
@@ -52,6 +53,14 @@ class CommandTarget {
   virtual void reset_after_reply() = 0;
   // The TABLE law's tables (table begin/put/commit/get, and the CRC in status and id).
   virtual TableStore& tables() = 0;
+  // The calibration in flash (`status`: cal=, cal_seq=) and `save`, which
+  // writes the accepted calibration (the protocol has checked: mode OFF, no
+  // change pending). Defaults for a target without flash pages.
+  virtual CalState cal_state() const {
+    CalState s = {CalSource::kDefaults, 0};
+    return s;
+  }
+  virtual CalSaveResult save_cal() { return CalSaveResult::kNoFlash; }
 
  protected:
   ~CommandTarget() {}

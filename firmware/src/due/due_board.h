@@ -9,6 +9,7 @@
 
 #include "../core/board.h"
 #include "../core/firmware.h"
+#include "due_flash.h"
 #include "due_twi.h"
 
 namespace meeso {
@@ -38,6 +39,8 @@ class DueBoard : public Board {
   void request_reset() override { reset_requested_ = true; }
   // The port the host last spoke on (replies and telemetry go there).
   const char* port_name() override { return port_ == kPortUart ? "uart" : "usb"; }
+  // The calibration pages in flash bank 1 (due_flash.h); `save` writes them from loop().
+  FlashPages* cal_flash() override { return &cal_flash_; }
 
   // Called from TC3_Handler only.
   void on_tick_isr();
@@ -58,6 +61,7 @@ class DueBoard : public Board {
 
   DueTwiPort twi_port_;  // before twi_, which holds a reference to it
   DueTwiBus twi_;
+  DueFlashPages cal_flash_;
   Firmware* fw_;
   uint8_t tx_ring_[kTxRing];
   uint32_t tx_head_;  // next write
