@@ -205,6 +205,13 @@ class TableUploadError(DeviceError):
     CODE = contract.E_TABLE
 
 
+class CalSaveError(DeviceError):
+    """E_SAVE: the calibration was not saved (the output is not OFF, the board has no
+    calibration flash, or the write failed); what a boot loads is unchanged."""
+
+    CODE = contract.E_SAVE
+
+
 DEVICE_ERRORS: dict[int, type[DeviceError]] = {
     cls.CODE: cls
     for cls in (
@@ -217,6 +224,7 @@ DEVICE_ERRORS: dict[int, type[DeviceError]] = {
         LineTooLongError,
         ReadOnlyError,
         TableUploadError,
+        CalSaveError,
     )
 }
 

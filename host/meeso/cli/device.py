@@ -82,7 +82,15 @@ def _status_text(d: dict[str, Any]) -> str:
         f"faults {faults}  latched {latched}\n"
         f"overruns {d['overruns']}  tele_drops {d['tele_drops']}  rx_drops {d['rx_drops']}  "
         f"samples {d['samples']}  tick {d['tick']}"
-    )
+    ) + _cal_text(d)
+
+
+def _cal_text(d: dict[str, Any]) -> str:
+    if d["cal"] == "flash":
+        return f"\ncalibration from flash (record {d['cal_seq']})"
+    if d["cal"] == "defaults":
+        return "\ncalibration: defaults (none saved in flash; `meeso params --save` stores it)"
+    return ""  # a firmware without the calibration store
 
 
 def cmd_info(args: argparse.Namespace) -> int:
@@ -207,18 +215,35 @@ def bound_text(spec: contract.ParamSpec, value: float) -> str:
     return f"{value:.7g}" if spec.type == "f" else str(int(value))
 
 
+def _restore_and_save(rig: Rig, restore: str | None, save: bool) -> tuple[dict[str, Any], str]:
+    """`params --restore FILE` and/or `--save` (in that order): what was done, as data and text."""
+    data: dict[str, Any] = {}
+    text: list[str] = []
+    if restore is not None:
+        applied = _restore(rig, Path(restore))
+        lines = [f"{n}={v}" for n, v in applied.items()] or ["nothing differed"]
+        data["applied"] = applied
+        text.append("restored:\n  " + "\n  ".join(lines))
+    if save:
+        data["cal_seq"] = rig.save()
+        text.append(
+            f"calibration (cal.*, out.cal_*) saved in flash as record {data['cal_seq']}; "
+            "the next boot loads it"
+        )
+    return data, "\n".join(text)
+
+
 def cmd_params(args: argparse.Namespace) -> int:
     if args.offline:
-        if args.restore is not None:
-            raise UsageError("--restore needs a board; leave out --offline")
+        if args.restore is not None or args.save:
+            raise UsageError("--restore and --save need a board; leave out --offline")
         table = _contract_table()
         source = "contract"
     else:
         with connect(args) as rig:
-            if args.restore is not None:
-                applied = _restore(rig, Path(args.restore))
-                lines = [f"{n}={v}" for n, v in applied.items()] or ["nothing differed"]
-                emit(args, {"applied": applied}, "restored:\n  " + "\n  ".join(lines))
+            if args.restore is not None or args.save:
+                data, text = _restore_and_save(rig, args.restore, args.save)
+                emit(args, data, text)
                 return EXIT_OK
             table = rig.params()
         source = "device"
@@ -362,9 +387,16 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "board (with current values), or with --offline from the contract, no board needed. "
         "Save a rig's configuration with `meeso params --json > rig.json`; "
         "`meeso params --restore rig.json` re-applies it (calibrations and settings, never the "
-        "mode).",
+        "mode); `meeso params --save` keeps the calibration in the board's flash over a power "
+        "cycle (docs/calibration.md).",
     )
     p.add_argument("--restore", metavar="FILE.json", help="re-apply a saved `params --json` file")
+    p.add_argument(
+        "--save",
+        action="store_true",
+        help="store the calibration (cal.*, out.cal_*) in the board's flash, loaded at every "
+        "boot; only while the output is OFF (after --restore when both are given)",
+    )
     p.add_argument(
         "--offline",
         action="store_true",

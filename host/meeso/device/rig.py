@@ -78,6 +78,11 @@ class Status:
     rx_drops: int
     samples: int
     tick: int
+    # Where the running calibration came from: "flash" (record cal_seq, loaded at
+    # boot or written by the last save) or "defaults" (nothing valid in flash).
+    # "" / 0 from a firmware without the calibration store.
+    cal: str = ""
+    cal_seq: int = 0
 
 
 @dataclass(frozen=True)
@@ -392,6 +397,8 @@ class Rig:
             rx_drops=r.get_int("rx_drops"),
             samples=r.get_int("samples"),
             tick=r.get_int("tick"),
+            cal=r.values.get("cal", ""),
+            cal_seq=r.get_int("cal_seq") if "cal_seq" in r.values else 0,
         )
 
     def off(self) -> Reply:
@@ -532,6 +539,13 @@ class Rig:
         self._remember(_OUTCAL_KEY, "outcal " + " ".join(applied[n] for n in OUTPUT_CAL_NAMES))
         return {name: parse_value(text) for name, text in applied.items()}
 
+    def save(self) -> int:
+        """Store the calibration (cal.* and out.cal_*) in the board's flash, where the
+        next boot loads it (docs/calibration.md); returns the record's sequence
+        number. Only while the output is OFF: else CalSaveError (E_SAVE), and nothing
+        is written; the same error when the board has no flash or the write failed."""
+        return self.request("save").get_int("cal_seq")
+
     def stream(self, rate_hz: float, duration_s: float | None = None) -> TelemetryStream:
         """Telemetry frames at rate_hz (the device may apply less: see `.rate_hz`)."""
         return TelemetryStream(self, rate_hz, duration_s)
@@ -546,8 +560,9 @@ class Rig:
         return list(self.request("help").words)
 
     def reset(self, timeout_s: float = 5.0) -> Identity:
-        """Reboot the board and wait until it answers again. Settings go back to defaults
-        (this host forgets what it had set, so nothing is re-applied)."""
+        """Reboot the board and wait until it answers again. Settings go back to defaults,
+        except the calibration a `save` stored in flash (this host forgets what it had
+        set, so nothing is re-applied)."""
         with self._history_lock:
             self._history.clear()
         old = self.boot_id
