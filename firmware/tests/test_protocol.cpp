@@ -349,6 +349,24 @@ TEST(Protocol, SaveOnlyWhileOffAndNotBusy) {
   EXPECT_NE(std::string::npos, (run(t, "help") + " ").find(" save "));
 }
 
+TEST(Protocol, TheLongestStatusFitsALine) {
+  FakeTarget t;
+  t.cfg.mode = Mode::kSquare;
+  t.st.lock = 1;  // "acquiring"
+  t.st.theta_rad = -3.14159f;
+  t.st.freq_hz = -1000.0f;
+  t.st.v_cmd_v = -3.0f;
+  t.st.dac_code = 4095;
+  t.st.faults_active = t.st.faults_latched = 0x7F;
+  t.st.overruns = t.st.tele_drops = t.st.rx_drops = t.st.samples = t.st.tick = 0xFFFFFFFFu;
+  t.saved.source = CalSource::kFlash;
+  t.saved.seq = 0xFFFFFFFFu;
+  const std::string r = run(t, "@abcd1234 status");
+  EXPECT_TRUE(starts(r, "@abcd1234 ok status mode=square")) << r;
+  EXPECT_NE(std::string::npos, r.find(" tick=4294967295 ")) << r;
+  EXPECT_NE(std::string::npos, r.find(" cal=flash cal_seq=4294967295")) << r;
+}
+
 TEST(Protocol, TooLongReplyEchoesAWellFormedId) {
   char buf[kMaxReplyLen + 1];
   TextWriter w(buf, sizeof buf);

@@ -18,8 +18,10 @@
 namespace meeso {
 
 static const size_t kMaxIdLen = 8;
-// Device lines can be longer than the 120 bytes a request may have (`status`).
-static const size_t kMaxReplyLen = 255;
+// Device lines can be longer than the 120 bytes a request may have: `status`
+// with an 8-character id, every counter at 10 digits and the calibration
+// source is ~300 bytes.
+static const size_t kMaxReplyLen = 320;
 
 struct StatusView {
   uint8_t lock;  // LockState
