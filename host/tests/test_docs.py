@@ -97,6 +97,14 @@ COMMANDS: dict[str, Check] = {
     # docs/calibration.md
     "meeso params --json > rig.json": Check(r"^$", json_file="rig.json"),
     "meeso params --restore rig.json": Check(r"restored:"),
+    "meeso off": Check(r"off"),
+    "meeso params --save": Check(
+        r"saved in flash as record \d+; the next boot loads it", before=("meeso off",)
+    ),
+    "meeso status": Check(
+        r"mode off .*\ncalibration from flash \(record \d+\)",
+        before=("meeso off", "meeso params --save"),
+    ),
     "meeso calibrate sensor --revolutions 3": Check(r"over 1\.\d+ revolution.*written"),
     "meeso calibrate zero --angle 90": Check(
         r"reads as 90 deg", before=("meeso bench magnet --hz 0 --angle-deg 90",), after=TURN_MAGNET
