@@ -41,6 +41,8 @@ TEL = "src/core/telemetry.cpp"
 # The generated contract header: a wrong row there is a wrong contract.toml row.
 GEN = "src/core/contract_gen.h"
 FW = "src/core/firmware.cpp"
+STORE = "src/core/cal_store.cpp"
+PERSIST = "src/core/cal_persist.cpp"
 
 TRACKER_TESTS = "PhaseTracker.*:PaperRates/*:Steps/*"
 
@@ -537,5 +539,38 @@ MUTATIONS: list[Mutation] = [
         "// a new calibration moves theta",
         "Firmware.*:SystemPhase.*",
         "a new calibration keeps the old lock (theta jumps while SQUARE drives)",
+    ),
+    # ------------------------------------------------------- stored calibration ---
+    Mutation(
+        "cal-save-in-place",
+        STORE,
+        "const uint8_t target = newest == 0 ? 1 : 0;",
+        "const uint8_t target = newest == 1 ? 1 : 0;",
+        "CalStore.*:CalBoot.*",
+        "a save overwrites the newest record (a power cut mid-save loses both copies)",
+    ),
+    Mutation(
+        "cal-crc-unchecked",
+        STORE,
+        "if (crc.u16() != crc16_ccitt(page, body)) return false;",
+        "(void)crc;",
+        "CalStore.*:CalBoot.*",
+        "a half-programmed page counts as a record (a boot on a mix of old and new)",
+    ),
+    Mutation(
+        "proto-save-while-on",
+        PROTO,
+        "if (cfg.mode != Mode::kOff) {",
+        "if (false) {",
+        "Protocol.*:CalBoot.*",
+        "`save` is taken while the output is energised",
+    ),
+    Mutation(
+        "cal-boot-skips-range-check",
+        PERSIST,
+        "if (!(v >= d.min && v <= d.max)) return false;",
+        "",
+        "CalBoot.*",
+        "a boot runs on a stored value outside its parameter's range",
     ),
 ]
