@@ -63,3 +63,14 @@ def test_cli_params_save(cli: Cli) -> None:
     refused = cli("params", "--save")
     assert refused.code == 1 and "E_SAVE" in refused.err
     assert cli("params", "--save", "--offline").code == 2
+
+
+def test_cli_calibrate_output_save(cli: Cli) -> None:
+    r = cli("calibrate", "output", "--measured=-1.9,2.1", "--save", "--json")
+    assert r.code == 0, r.err
+    d = r.json()
+    assert d["cal_seq"] == 1 and d["volts_a"] == -1.9
+    assert cli("reset").code == 0
+    assert cli("get", "out.cal_volts_a", "--json").json()["value"] == -1.9
+    assert cli("get", "out.cal_code_b", "--json").json()["value"] == d["code_b"]
+    assert cli("calibrate", "zero", "--dry-run", "--save").code == 2  # nothing written to store

@@ -7,6 +7,7 @@ import sys
 from collections.abc import Callable
 from typing import Any
 
+from ..device.rig import Rig
 from ..errors import UsageError
 from .common import EXIT_OK, Progress, connect, emit
 
@@ -44,9 +45,23 @@ def _measured(text: str) -> tuple[float, float]:
     return a, b
 
 
+def _save_after(rig: Rig, args: argparse.Namespace) -> tuple[dict[str, Any], str]:
+    """`--save`: the calibration just written into the board's flash (`meeso params --save`)."""
+    if not args.save:
+        return {}, ""
+    seq = rig.save()
+    return {"cal_seq": seq}, f"\n  saved in flash as record {seq}; the next boot loads it"
+
+
+def _refuse_save_dry_run(args: argparse.Namespace) -> None:
+    if args.save and args.dry_run:
+        raise UsageError("--save stores what was written; leave out --dry-run")
+
+
 def cmd_cal_sensor(args: argparse.Namespace) -> int:
     from ..tools.calibrate import calibrate_sensor  # numpy only when calibrating: a fast CLI
 
+    _refuse_save_dry_run(args)
     progress = Progress(args)
     with connect(args) as rig:
         result = calibrate_sensor(
@@ -58,6 +73,7 @@ def cmd_cal_sensor(args: argparse.Namespace) -> int:
             write=not args.dry_run,
             progress=progress,
         )
+        saved, saved_text = _save_after(rig, args)
     progress.done()
     r = result
     text = (
@@ -69,21 +85,24 @@ def cmd_cal_sensor(args: argparse.Namespace) -> int:
     if r.zero_rad is not None:
         text += f"\n  zero_rad {r.zero_rad:.4f}"
     text += "\n  " + ("not written (--dry-run)" if args.dry_run else "written to the device")
-    emit(args, result.as_dict(), text)
+    emit(args, {**result.as_dict(), **saved}, text + saved_text)
     return EXIT_OK
 
 
 def cmd_cal_zero(args: argparse.Namespace) -> int:
     from ..tools.calibrate import calibrate_zero
 
+    _refuse_save_dry_run(args)
     with connect(args) as rig:
         r = calibrate_zero(rig, magnet_angle_deg=args.angle, write=not args.dry_run)
+        saved, saved_text = _save_after(rig, args)
     emit(
         args,
-        r.as_dict(),
+        {**r.as_dict(), **saved},
         f"zero: field ({r.bx_ut:.1f}, {r.by_ut:.1f}) uT over {r.samples} samples reads as "
         f"{args.angle:g} deg with cal.zero_rad {r.zero_rad:.4f} "
-        + ("(not written: --dry-run)" if args.dry_run else "(written)"),
+        + ("(not written: --dry-run)" if args.dry_run else "(written)")
+        + saved_text,
     )
     return EXIT_OK
 
@@ -103,15 +122,21 @@ def cmd_cal_output(args: argparse.Namespace) -> int:
             points_v=points,
             progress=progress,
         )
+        saved, saved_text = _save_after(rig, args)
     progress.done()
     r = result
     emit(
         args,
-        r.as_dict(),
+        {**r.as_dict(), **saved},
         f"output calibration: code {r.code_a} -> {r.volts_a:+.4f} V, code {r.code_b} -> "
-        f"{r.volts_b:+.4f} V (written; output left OFF)",
+        f"{r.volts_b:+.4f} V (written; output left OFF)" + saved_text,
     )
     return EXIT_OK
+
+
+_SAVE_HELP = (
+    "then store the calibration in the board's flash (as `meeso params --save`; output OFF)"
+)
 
 
 def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentParser) -> None:
@@ -140,6 +165,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         help="also set cal.zero_rad so the angle at the end reads 0 (magnet at its 0 mark)",
     )
     s.add_argument("--dry-run", action="store_true", help="fit and report, write nothing")
+    s.add_argument("--save", action="store_true", help=_SAVE_HELP)
     s.set_defaults(func=cmd_cal_sensor)
 
     z = csub.add_parser(
@@ -153,6 +179,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "--angle", type=float, default=0.0, metavar="DEG", help="the magnet's angle now (default 0)"
     )
     z.add_argument("--dry-run", action="store_true", help="compute and report, write nothing")
+    z.add_argument("--save", action="store_true", help=_SAVE_HELP)
     z.set_defaults(func=cmd_cal_zero)
 
     o = csub.add_parser(
@@ -170,4 +197,5 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     )
     o.add_argument("--low", type=float, default=-2.0, metavar="V", help="first point (default -2)")
     o.add_argument("--high", type=float, default=2.0, metavar="V", help="second point (default 2)")
+    o.add_argument("--save", action="store_true", help=_SAVE_HELP)
     o.set_defaults(func=cmd_cal_output)
