@@ -9,6 +9,7 @@
 #include <stddef.h>
 #include <stdint.h>
 
+#include "cal_persist.h"
 #include "config.h"
 #include "params.h"
 #include "table_store.h"
@@ -17,8 +18,10 @@
 namespace meeso {
 
 static const size_t kMaxIdLen = 8;
-// Device lines can be longer than the 120 bytes a request may have (`status`).
-static const size_t kMaxReplyLen = 255;
+// Device lines can be longer than the 120 bytes a request may have: `status`
+// with an 8-character id, every counter at 10 digits and the calibration
+// source is ~300 bytes.
+static const size_t kMaxReplyLen = 320;
 
 struct StatusView {
   uint8_t lock;  // LockState
@@ -52,6 +55,14 @@ class CommandTarget {
   virtual void reset_after_reply() = 0;
   // The TABLE law's tables (table begin/put/commit/get, and the CRC in status and id).
   virtual TableStore& tables() = 0;
+  // The calibration in flash (`status`: cal=, cal_seq=) and `save`, which
+  // writes the accepted calibration (the protocol has checked: mode OFF, no
+  // change pending). Defaults for a target without flash pages.
+  virtual CalState cal_state() const {
+    CalState s = {CalSource::kDefaults, 0};
+    return s;
+  }
+  virtual CalSaveResult save_cal() { return CalSaveResult::kNoFlash; }
 
  protected:
   ~CommandTarget() {}
