@@ -97,6 +97,7 @@ class Contract:
         self.data = data
         self.protocol_version = int(data["protocol_version"])
         self.constants: dict[str, float | int] = dict(data["constants"])
+        self.loopback: dict[str, float | int] = dict(data.get("loopback", {}))
         self.modes: list[dict[str, Any]] = data["mode"]
         self.locks: list[dict[str, Any]] = data["lock"]
         self.faults: list[dict[str, Any]] = data["fault"]
@@ -265,6 +266,12 @@ def gen_cpp_header(c: Contract) -> str:
     w(f"static const uint16_t kDelayMaxSamples = {int(c.constants['delay_max_samples'])};")
     w(f"static const uint8_t kTableMaxPoints = {int(c.constants['table_max_points'])};")
     w(f"static const int16_t kTableLimitMv = {int(c.constants['table_limit_mv'])};")
+    w("// The output read-back divider and ADC ([loopback]; docs/firmware.md, output self-test).")
+    for key, value in c.loopback.items():
+        if isinstance(value, int):
+            w(f"static const uint32_t kLoopback{camel(key)} = {value}u;")
+        else:
+            w(f"static const float kLoopback{camel(key)} = {cpp_float(value)};")
     w("")
     w("enum class Mode : uint8_t {")
     for i, m in enumerate(c.modes):
@@ -423,6 +430,9 @@ def gen_py_module(c: Contract) -> str:
     w(f"DELAY_MAX_SAMPLES = {int(c.constants['delay_max_samples'])}")
     w(f"TABLE_MAX_POINTS = {int(c.constants['table_max_points'])}")
     w(f"TABLE_LIMIT_MV = {int(c.constants['table_limit_mv'])}")
+    w("# The output read-back divider and ADC ([loopback]; docs/firmware.md, output self-test).")
+    for key, value in c.loopback.items():
+        w(f"LOOPBACK_{key.upper()} = {value!r}")
     w("")
     w("# Mode names; the index is the number telemetry and the native state carry.")
     w("MODES: tuple[str, ...] = (")

@@ -30,7 +30,10 @@ enum meeso_native_fault {
   MEESO_FAULT_STALE = 3, /* sensor acks but its data stop updating */
   MEESO_FAULT_WRONG_ID = 4, /* a different device answers at the address */
   MEESO_FAULT_SENSOR_RESET = 5, /* one-shot: the sensor resets itself (power glitch) */
-  MEESO_FAULT_UNPLUG = 6 /* sensor gone: NAK and registers lost; on clear it powers up fresh */
+  MEESO_FAULT_UNPLUG = 6, /* sensor gone: NAK and registers lost; on clear it powers up fresh */
+  MEESO_FAULT_LOOP_OPEN = 7, /* read-back wire open at the amplifier: the divider node sits at its bias (reads 0 V) */
+  MEESO_FAULT_AMP_GAIN = 8, /* amplifier gain 10 % above nominal */
+  MEESO_FAULT_AMP_OFFSET = 9 /* amplifier output offset +0.15 V */
 };
 
 typedef struct {
@@ -91,6 +94,11 @@ uint16_t meeso_native_dac_code(const meeso_native* fw);
 float meeso_native_v_cmd(const meeso_native* fw);
 /* Volts the firmware's output calibration says dac_code produces. */
 float meeso_native_v_out(const meeso_native* fw);
+/* Volts the model of the output chain (DAC0 -> amplifier stage -> relay)
+ * puts on the IPMC terminals for that code, with the amplifier faults
+ * (MEESO_FAULT_AMP_GAIN, MEESO_FAULT_AMP_OFFSET) applied: what the output
+ * read-back measures, before its divider and ADC. */
+float meeso_native_ipmc_volts(const meeso_native* fw);
 
 /* Host -> device bytes; returns how many the device's RX buffer accepted.
  * Every byte is offered: one that does not fit is lost and counted in
@@ -107,6 +115,9 @@ size_t meeso_native_tx_read(meeso_native* fw, uint8_t* buf, size_t cap);
  * telemetry is dropped and counted, as on a Due whose host went away. */
 void meeso_native_set_link(meeso_native* fw, uint32_t bytes_per_tick, int host_reading);
 
+/* Sensor and bus faults (1-6), and the output chain's (7-9: open read-back
+ * wire, amplifier gain +10 %, output offset +0.15 V), which change only what
+ * the read-back measures. */
 void meeso_native_inject_fault(meeso_native* fw, int fault, int active);
 
 void meeso_native_get_state(const meeso_native* fw, meeso_native_state* out);

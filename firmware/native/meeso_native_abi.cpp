@@ -57,6 +57,10 @@ MEESO_API uint16_t meeso_native_dac_code(const meeso_native* fw) { return fw ? f
 
 MEESO_API float meeso_native_v_cmd(const meeso_native* fw) { return fw ? fw->due.fw().v_cmd_v() : 0.0f; }
 
+MEESO_API float meeso_native_ipmc_volts(const meeso_native* fw) {
+  return fw ? fw->due.ipmc_volts() : 0.0f;
+}
+
 MEESO_API float meeso_native_v_out(const meeso_native* fw) { return fw ? fw->due.v_out() : 0.0f; }
 
 MEESO_API size_t meeso_native_rx_write(meeso_native* fw, const uint8_t* data, size_t n) {
@@ -76,7 +80,10 @@ MEESO_API void meeso_native_set_link(meeso_native* fw, uint32_t bytes_per_tick, 
 }
 
 MEESO_API void meeso_native_inject_fault(meeso_native* fw, int fault, int active) {
-  if (fw) meeso::apply_native_fault(fw->due.bus(), fw->due.sensor(), fault, active != 0);
+  if (!fw) return;
+  // The output chain's faults act on the read-back model, the rest on the sensor and bus.
+  if (fw->due.board().loopback().set_fault(fault, active != 0)) return;
+  meeso::apply_native_fault(fw->due.bus(), fw->due.sensor(), fault, active != 0);
 }
 
 MEESO_API void meeso_native_get_state(const meeso_native* fw, meeso_native_state* out) {

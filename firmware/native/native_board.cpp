@@ -20,6 +20,7 @@ NativeBoard::NativeBoard(uint64_t seed)
       port_(bus_),
       master_(port_),
       sensor_(seed),
+      loopback_(seed),
       seed_(seed),
       boots_(0),
       boot_id_(mix_boot_id(seed, 0)),

@@ -20,6 +20,7 @@
 #include "../src/due/i2c_master.h"
 #include "board.h"
 #include "i2c_emul_bus.h"
+#include "loopback_emul.h"
 #include "mlx90393_emul.h"
 #include "sim_clock.h"
 
@@ -94,6 +95,7 @@ class NativeBoard : public Board {
   uint32_t boot_id() { return boot_id_; }
   void request_reset() { reset_requested_ = true; }
   const char* port_name() { return "pipe"; }
+  uint16_t loopback_code() { return loopback_.read_code(); }
 
   // Native side.
   SimClock& clock() { return clock_; }
@@ -101,6 +103,8 @@ class NativeBoard : public Board {
   I2cEmulBus& bus() { return bus_; }
   due::ClearingI2cMaster<EmulTwiPort>& master() { return master_; }
   Mlx90393Emul& sensor() { return sensor_; }
+  LoopbackEmul& loopback() { return loopback_; }  // the output chain's read-back model
+  const LoopbackEmul& loopback() const { return loopback_; }
   // bytes_per_tick 0 = unlimited; host_reading false = the link stalls.
   void set_link(uint32_t bytes_per_tick, bool host_reading);
   void begin_tick();  // a new tick's link budget
@@ -124,6 +128,7 @@ class NativeBoard : public Board {
   EmulTwiPort port_;
   due::ClearingI2cMaster<EmulTwiPort> master_;
   Mlx90393Emul sensor_;
+  LoopbackEmul loopback_;
   ByteRing<kDeviceFifoBytes> device_fifo_;
   ByteRing<kDriverBytes> driver_;
   ByteRing<kHostPipeBytes> host_pipe_;

@@ -32,6 +32,7 @@ void VirtualDue::step() {
   board_.clock().advance_us(kTickUs);
   board_.begin_tick();
   dac_code_ = fw_.next_dac_code();  // the edge
+  board_.loopback().set_output(dac_code_, board_.amp_enable());
   fw_.tick();
   fw_.service();
   after_service_();
@@ -52,6 +53,7 @@ void VirtualDue::reset() {
   board_.new_boot();
   fw_.begin();
   dac_code_ = fw_.next_dac_code();
+  board_.loopback().set_output(dac_code_, false);
 }
 
 void VirtualDue::set_field_ut(float bx_ut, float by_ut, float bz_ut) {

@@ -33,6 +33,9 @@ class VirtualDue {
 
   uint16_t dac_code() const { return dac_code_; }  // on DAC0 since the last edge
   float v_out() const { return fw_.v_out_for(dac_code_); }
+  // The output chain's model (native/loopback_emul.h): volts at the IPMC
+  // terminals for the code on DAC0, with the amplifier faults applied.
+  float ipmc_volts() const { return board_.loopback().terminal_v(); }
   uint64_t now_us() const { return board_.clock().now_us(); }
   uint32_t resets() const { return resets_; }
 

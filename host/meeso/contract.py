@@ -17,6 +17,13 @@ HARD_LIMIT_V = 3.0
 DELAY_MAX_SAMPLES = 2000
 TABLE_MAX_POINTS = 64
 TABLE_LIMIT_MV = 3000
+# The output read-back divider and ADC ([loopback]; docs/firmware.md, output self-test).
+LOOPBACK_R_IN_OHM = 100000.0
+LOOPBACK_R_UP_OHM = 24000.0
+LOOPBACK_R_DOWN_OHM = 30000.0
+LOOPBACK_ADC_REF_V = 3.3
+LOOPBACK_ADC_COUNTS = 4096
+LOOPBACK_BLOCK_TICKS = 64
 
 # Mode names; the index is the number telemetry and the native state carry.
 MODES: tuple[str, ...] = (
@@ -570,6 +577,9 @@ NATIVE_FAULTS: dict[str, int] = {
     "wrong_id": 4,
     "sensor_reset": 5,
     "unplug": 6,
+    "loop_open": 7,
+    "amp_gain": 8,
+    "amp_offset": 9,
 }
 
 

@@ -36,6 +36,11 @@ class Board {
   // Which host link this is, as `id` reports it: "usb" (the Due's native
   // port), "uart" (the programming port) or "pipe" (native builds).
   virtual const char* port_name() { return "pipe"; }
+  // The output read-back (docs/firmware.md, "Output self-test"): the latest
+  // 12-bit ADC code of the divider on the amplifier output, already converted
+  // (the tick reads it, never waits for it); 0xFFFF (kNoLoopbackCode) where
+  // the board has no read-back.
+  virtual uint16_t loopback_code() { return 0xFFFFu; }
 
  protected:
   ~Board() {}

@@ -18,6 +18,13 @@ static const float kHardLimitV = 3.0f;
 static const uint16_t kDelayMaxSamples = 2000;
 static const uint8_t kTableMaxPoints = 64;
 static const int16_t kTableLimitMv = 3000;
+// The output read-back divider and ADC ([loopback]; docs/firmware.md, output self-test).
+static const float kLoopbackRInOhm = 100000.0f;
+static const float kLoopbackRUpOhm = 24000.0f;
+static const float kLoopbackRDownOhm = 30000.0f;
+static const float kLoopbackAdcRefV = 3.3f;
+static const uint32_t kLoopbackAdcCounts = 4096u;
+static const uint32_t kLoopbackBlockTicks = 64u;
 
 enum class Mode : uint8_t {
   kOff = 0,  // 0 V, amplifier disabled

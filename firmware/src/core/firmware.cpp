@@ -37,6 +37,7 @@ void Firmware::begin() {
   tracker_ = PhaseTracker();
   laws_ = VoltageLaws();
   output_ = OutputStage();
+  loopback_.reset();
   supervisor_ = Supervisor();
   cfg_ = config_defaults();
   latency_us_ = latency_us_for_(cfg_);
@@ -223,6 +224,7 @@ inline void Firmware::queue_telemetry_(uint32_t last_tick_us) {
 
 void Firmware::tick() {
   adopt_pending_();
+  loopback_.on_tick(board_.loopback_code(), tick_count_);
   const uint64_t now_us = board_.now_us();
   const uint32_t last_tick_us = board_.last_tick_us();
   const bool fresh = read_sensor_(now_us);

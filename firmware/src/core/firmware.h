@@ -23,6 +23,7 @@
 // The composition holds the parts by value (no heap). They include
 // firmware_types.h, never this header, so there is no include cycle.
 #include "line_reader.h"
+#include "loopback.h"
 #include "mlx90393_driver.h"
 #include "output_stage.h"
 #include "phase_tracker.h"
@@ -91,6 +92,7 @@ class Firmware : private CommandTarget {
   uint32_t link_bytes_per_s() const { return board_.link_bytes_per_s(); }
   void reset_after_reply() { reset_after_tx_ = true; }
   TableStore& tables() { return tables_; }
+  bool loopback(LoopbackBlock* out) const { return loopback_.latest(out); }
 
   void adopt_(const Config& next, bool clear_latched);
   // The steps of tick(), in order.
@@ -114,6 +116,7 @@ class Firmware : private CommandTarget {
   VoltageLaws laws_;
   TableStore tables_;  // the TABLE law's two buffers (service uploads, the tick switches)
   OutputStage output_;
+  LoopbackMeter loopback_;  // the output read-back, summed by the tick
   Supervisor supervisor_;
   TelemetryQueue telemetry_;
   LineReader reader_;

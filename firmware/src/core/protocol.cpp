@@ -634,9 +634,29 @@ void cmd_id(Reply& r, CommandTarget& t) {
   w.put_hex(t.tables().accepted().crc, 4);
 }
 
+// The latest block of output read-back codes as volts at the IPMC (the host's
+// self-test steps the output and reads this). Read-only: it changes nothing.
+void cmd_loopback(Reply& r, CommandTarget& t) {
+  LoopbackBlock b;
+  if (!t.loopback(&b) || b.count == 0) {
+    r.ok("loopback").put(" n=0");
+    return;
+  }
+  const float mean_code = static_cast<float>(b.sum_codes) / static_cast<float>(b.count);
+  TextWriter& w = r.ok("loopback");
+  w.put(" volts=");
+  w.put_fixed(loopback_volts_for_code(mean_code), 4);
+  w.put(" code=");
+  w.put_fixed(mean_code, 2);
+  w.put(" n=");
+  w.put_u32(b.count);
+  w.put(" tick=");
+  w.put_u32(b.end_tick);
+}
+
 // id, status, the mode commands (from the contract), then the other commands.
 #define MEESO_X(id, name, prefix, keys) name " "
-const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset echo help";
+const char kHelp[] = "id status " MEESO_MODES(MEESO_X) "params param get set outcal stream clear ping reset echo loopback help";
 #undef MEESO_X
 
 void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
@@ -660,7 +680,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   if (token_is(c, "stream")) return cmd_stream(r, t, tok, n);
   if (n > 1 && (token_is(c, "id") || token_is(c, "status") || token_is(c, "params") ||
                 token_is(c, "clear") || token_is(c, "ping") || token_is(c, "reset") ||
-                token_is(c, "help"))) {
+                token_is(c, "help") || token_is(c, "loopback"))) {
     TextWriter& w = r.err(ErrorCode::kArg);
     w.put(c.p, c.n);
     w.put(" takes no arguments");
@@ -668,6 +688,7 @@ void dispatch(Reply& r, CommandTarget& t, const Token* tok, size_t n) {
   }
   if (token_is(c, "id")) return cmd_id(r, t);
   if (token_is(c, "status")) return cmd_status(r, t);
+  if (token_is(c, "loopback")) return cmd_loopback(r, t);
   if (token_is(c, "params")) {
     TextWriter& w = r.ok("params");
     w.put(" count=");

@@ -10,6 +10,7 @@
 #include <stdint.h>
 
 #include "config.h"
+#include "loopback.h"
 #include "params.h"
 #include "table_store.h"
 #include "text_format.h"
@@ -52,6 +53,12 @@ class CommandTarget {
   virtual void reset_after_reply() = 0;
   // The TABLE law's tables (table begin/put/commit/get, and the CRC in status and id).
   virtual TableStore& tables() = 0;
+  // The latest complete block of output read-back codes (protocol `loopback`);
+  // false when there is none (no read-back on this board, or not yet).
+  virtual bool loopback(LoopbackBlock* out) const {
+    (void)out;
+    return false;
+  }
 
  protected:
   ~CommandTarget() {}

@@ -124,6 +124,7 @@ void DueBoard::start(Firmware& fw) {
   NVIC_SetPriority(UART_IRQn, kPrioUart);
   NVIC_SetPriority(UOTGHS_IRQn, kPrioUsb);
   twi_.begin();
+  start_loopback_adc();
 
   pmc_enable_periph_clk(kTickId);
   TcChannel& ch = kTickTc->TC_CHANNEL[kTickChannel];
@@ -150,6 +151,21 @@ void DueBoard::on_tick_isr() {
   next_code_ = fw_->next_dac_code();
   tick_ran_ = true;
   last_tick_us_ = (dwt_cycles() - c0) / kCyclesPerUs;
+}
+
+void DueBoard::start_loopback_adc() {
+  // The core's init() has clocked and reset the ADC (12-bit, software trigger,
+  // every channel off; variant.cpp, §C10). Free-run mode converts the enabled
+  // channel over and over without a trigger, so the tick only reads the
+  // channel's data register: it never starts or waits for a conversion (the
+  // core's analogRead() busy-waits for DRDY and must not be used here).
+  ADC->ADC_CHER = 1u << kLoopbackAdcChannel;
+  ADC->ADC_MR |= ADC_MR_FREERUN_ON;
+  ADC->ADC_CR = ADC_CR_START;
+}
+
+uint16_t DueBoard::loopback_code() {
+  return static_cast<uint16_t>(ADC->ADC_CDR[kLoopbackAdcChannel] & ADC_CDR_DATA_Msk);
 }
 
 uint64_t DueBoard::now_us() {

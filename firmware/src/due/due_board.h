@@ -38,6 +38,9 @@ class DueBoard : public Board {
   void request_reset() override { reset_requested_ = true; }
   // The port the host last spoke on (replies and telemetry go there).
   const char* port_name() override { return port_ == kPortUart ? "uart" : "usb"; }
+  // The last result of the free-running ADC on the read-back channel: a
+  // register read, no conversion is started or waited for.
+  uint16_t loopback_code() override;
 
   // Called from TC3_Handler only.
   void on_tick_isr();
@@ -53,6 +56,7 @@ class DueBoard : public Board {
   static const uint32_t kRxPerPass = 64;
 
   void pull_rx(Firmware& fw);
+  void start_loopback_adc();
   void push_tx();
   void perform_reset_if_due();
 

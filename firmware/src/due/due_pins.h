@@ -14,6 +14,9 @@ namespace due {
 static const uint32_t kAmpEnablePin = 22;
 // Optional MLX90393 INT/DRDY input, wired but not used by the polled driver.
 static const uint32_t kSensorDrdyPin = 23;
+// The output read-back divider (docs/firmware.md, output self-test) on A0,
+// which is PA16 = ADC channel AD7 (variants/arduino_due_x/variant.cpp).
+static const uint32_t kLoopbackAdcChannel = 7;
 
 // Tick: TC1 block channel 0 (= TC3, unused by the core) at TIMER_CLOCK1 =
 // MCK/2 = 42 MHz. In WAVSEL "up to RC" the counter runs 0, 1, ..., RC and the
