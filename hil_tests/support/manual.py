@@ -18,6 +18,7 @@ MANUAL_STEPS: dict[str, str] = {
     "true-angle": "Manual check: true magnet angle",
     "output-calibration": "Manual check: output calibration",
     "watchdog": "Manual check: watchdog",
+    "loopback-fault": "Manual check: output self-test",
 }
 
 

@@ -60,6 +60,7 @@ class Check:
     stdin: str = ""
     cwd_repo: bool = False  # make/ctest/pytest targets run in the repository itself
     json_file: str | None = None  # a file that must be JSON whose numbers are numbers
+    exit_code: int = 0  # a documented failure (`meeso selftest` on a faulty chain) exits 1
 
 
 STOP_MAGNET = ("meeso bench magnet --hz 0 --angle-deg 0",)
@@ -108,6 +109,22 @@ COMMANDS: dict[str, Check] = {
         r"measured volts.*\n.*output calibration: code \d+ -> -2\.0000 V", stdin="-2\n2\n"
     ),
     "meeso calibrate output --measured=-1.98,2.03": Check(r"code \d+ -> -1\.9800 V"),
+    # docs/firmware.md (output self-test) and README.md
+    ".venv/bin/meeso selftest --dummy-load": Check(
+        r"gain 1\.00\d\d .*offset [+-]0\.0\d\d\d V .*linearity 0\.00\d\d V "
+        r".*\nPASS\noutput left OFF"
+    ),
+    "meeso selftest --dummy-load": Check(r"\nPASS\noutput left OFF"),
+    ".venv/bin/meeso bench fault amp_gain": Check(
+        r"bench fault amp_gain active", after=("meeso bench fault amp_gain --clear",)
+    ),
+    ".venv/bin/meeso selftest --dummy-load --steps 5": Check(
+        r"FAIL: gain 1\.09\d\d|FAIL: gain 1\.10\d\d",
+        before=("meeso bench fault amp_gain",),
+        after=("meeso bench fault amp_gain --clear",),
+        exit_code=1,
+    ),
+    ".venv/bin/meeso bench fault amp_gain --clear": Check(r"bench fault amp_gain cleared"),
     # docs/reproducing-the-paper.md
     ".venv/bin/meeso sim table1 --trials 30 --out build/table1": Check(
         r"SQW", files=("build/table1/table1.txt", "build/table1/table1.json")
@@ -324,7 +341,7 @@ def test_documented_command_runs_on_the_bench(docs_env: dict[str, str], text: st
         for post in check.after:
             _run(docs_env, post, Check(""))
     output = r.stdout + r.stderr
-    assert r.returncode == 0, f"`{text}` exited {r.returncode}:\n{output[-3000:]}"
+    assert r.returncode == check.exit_code, f"`{text}` exited {r.returncode}:\n{output[-3000:]}"
     if check.expect == r"^$":
         assert r.stdout == "", r.stdout[:500]
     else:

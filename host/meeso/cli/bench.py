@@ -35,6 +35,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
         return cmd_bench_run(args)
     if getattr(args, "bench_cmd", None) == "magnet":
         return cmd_bench_magnet(args)
+    if getattr(args, "bench_cmd", None) == "fault":
+        return cmd_bench_fault(args)
     from ..device.ports import bench_links, claim_bench_link, control_path, release_bench_link
     from ..vbench import run_bench_process
 
@@ -114,6 +116,19 @@ def cmd_bench_magnet(args: argparse.Namespace) -> int:
         f"magnet stopped at {angle:.0f} deg" if hz == 0 else f"magnet turning at {hz:g} Hz"
     ) + f" (now at {angle:.1f} deg)"
     emit(args, {"hz": hz, "angle_deg": angle}, text)
+    return EXIT_OK
+
+
+def cmd_bench_fault(args: argparse.Namespace) -> int:
+    from ..vbench import BenchClient
+
+    client = BenchClient(_bench_control(args.port))
+    try:
+        client.inject_fault(args.fault, not args.clear)
+    finally:
+        client.close()
+    state = "cleared" if args.clear else "active"
+    emit(args, {"fault": args.fault, "active": not args.clear}, f"bench fault {args.fault} {state}")
     return EXIT_OK
 
 
@@ -369,7 +384,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         help="start from the firmware's default cal.* (to practise `meeso calibrate sensor`)",
     )
     p.set_defaults(func=cmd_bench)
-    bsub = p.add_subparsers(dest="bench_cmd", metavar="{run,magnet}")
+    bsub = p.add_subparsers(dest="bench_cmd", metavar="{run,magnet,fault}")
     r = bsub.add_parser(
         "run",
         parents=[common],
@@ -389,6 +404,19 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     m.add_argument("--hz", type=float, help="turning rate, Hz (0: hold still)")
     m.add_argument("--angle-deg", type=float, metavar="DEG", help="put the magnet at this angle")
     m.set_defaults(func=cmd_bench_magnet)
+    from ..contract import NATIVE_FAULTS
+
+    f = bsub.add_parser(
+        "fault",
+        parents=[common],
+        help="inject (or --clear) a fault on a running bench: sensor, bus or output chain",
+        description="Talks to a running `meeso bench` (its control socket). Sensor and bus "
+        "faults force 0 V; loop_open, amp_gain and amp_offset change only what the output "
+        "read-back measures, so `meeso selftest` fails.",
+    )
+    f.add_argument("fault", choices=sorted(NATIVE_FAULTS), help="the fault")
+    f.add_argument("--clear", action="store_true", help="end the fault instead")
+    f.set_defaults(func=cmd_bench_fault)
 
     s = sub.add_parser("sim", help="simulator experiments (sweep, table1, search, render)")
     ssub = s.add_subparsers(dest="sim_cmd", required=True, metavar="{sweep,table1,search,render}")

@@ -74,7 +74,11 @@ def common_options() -> argparse.ArgumentParser:
 
 
 def connect(
-    args: argparse.Namespace, *, reapply: bool = False, on_reset: ResetCallback | None = None
+    args: argparse.Namespace,
+    *,
+    reapply: bool = False,
+    on_reset: ResetCallback | None = None,
+    keep_running: bool = True,
 ) -> Rig:
     from ..device.connect import connect as _connect
 
@@ -90,13 +94,14 @@ def connect(
         if port in {str(link) for link in bench_links()}:
             print(f"note: no Due attached; using the virtual bench at {port}", file=sys.stderr)
     # CLI commands are one-shot tools: they leave the rig as they set it and say so
+    # (keep_running=False: a command that must end OFF, with the host timeout armed)
     return _connect(
         port,
         timeout_s=args.timeout,
         reapply=reapply,
         on_reset=on_reset,
         trace=trace,
-        keep_running=True,
+        keep_running=keep_running,
     )
 
 

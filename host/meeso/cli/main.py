@@ -14,7 +14,7 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import ConnectionProblem, MeesoError, UsageError
-from . import bench, calib, device, record, table
+from . import bench, calib, device, record, selftest, table
 from .common import (
     EXIT_CONNECTION,
     EXIT_DEVICE,
@@ -34,6 +34,7 @@ examples:
   meeso delay --samples 250                 the paper's experiment (Eq. 13)
   meeso stream --duration 10 --rate 1000 --out run.csv --plot
   meeso calibrate sensor --revolutions 3
+  meeso selftest --dummy-load               output self-test over the read-back (IPMC off!)
   meeso monitor                             live terminal view (angle, field, volts, lock, faults)
   meeso bench                               virtual bench on a pty (found by --port auto)
   meeso bench magnet --hz 0 --angle-deg 0   hold the bench's magnet still (practise calibrate zero)
@@ -62,6 +63,7 @@ def build_parser() -> argparse.ArgumentParser:
     record.add_parsers(sub, common)
     calib.add_parsers(sub, common)
     bench.add_parsers(sub, common)
+    selftest.add_parsers(sub, common)
     return parser
 
 

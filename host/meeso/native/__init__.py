@@ -105,6 +105,7 @@ def _declare(lib: ctypes.CDLL) -> None:
         "meeso_native_dac_code": (ctypes.c_uint16, [p]),
         "meeso_native_v_cmd": (ctypes.c_float, [p]),
         "meeso_native_v_out": (ctypes.c_float, [p]),
+        "meeso_native_ipmc_volts": (ctypes.c_float, [p]),
         "meeso_native_rx_write": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
         "meeso_native_rx_space": (ctypes.c_size_t, [p]),
         "meeso_native_tx_read": (ctypes.c_size_t, [p, u8p, ctypes.c_size_t]),
@@ -279,6 +280,11 @@ class NativeFirmware:
 
     def v_out(self) -> float:
         return float(self._lib.meeso_native_v_out(self.handle))
+
+    def ipmc_volts(self) -> float:
+        """The output chain model's volts at the IPMC terminals (amplifier faults
+        applied): what the output read-back measures, before its divider and ADC."""
+        return float(self._lib.meeso_native_ipmc_volts(self.handle))
 
     def get_state(self) -> NativeState:
         st = _State()

@@ -150,6 +150,10 @@ class VirtualBench:
     def state(self) -> NativeState:
         return self.call(self.fw.get_state)
 
+    def ipmc_volts(self) -> float:
+        """The output chain model's volts at the IPMC terminals now (the loopback's truth)."""
+        return self.call(self.fw.ipmc_volts)
+
     @property
     def sim_time_s(self) -> float:
         return self.ticks * TICK_S
