@@ -21,6 +21,7 @@
 #include "board.h"
 #include "flash_emul.h"
 #include "i2c_emul_bus.h"
+#include "loopback_emul.h"
 #include "mlx90393_emul.h"
 #include "sim_clock.h"
 
@@ -97,6 +98,7 @@ class NativeBoard : public Board {
   const char* port_name() { return "pipe"; }
   // The calibration pages: kept across new_boot() (a reset keeps the flash).
   FlashPages* cal_flash() { return &flash_; }
+  uint16_t loopback_code() { return loopback_.read_code(); }
 
   // Native side.
   SimClock& clock() { return clock_; }
@@ -105,6 +107,8 @@ class NativeBoard : public Board {
   due::ClearingI2cMaster<EmulTwiPort>& master() { return master_; }
   Mlx90393Emul& sensor() { return sensor_; }
   EmulFlash& flash() { return flash_; }
+  LoopbackEmul& loopback() { return loopback_; }  // the output chain's read-back model
+  const LoopbackEmul& loopback() const { return loopback_; }
   // bytes_per_tick 0 = unlimited; host_reading false = the link stalls.
   void set_link(uint32_t bytes_per_tick, bool host_reading);
   void begin_tick();  // a new tick's link budget
@@ -129,6 +133,7 @@ class NativeBoard : public Board {
   due::ClearingI2cMaster<EmulTwiPort> master_;
   Mlx90393Emul sensor_;
   EmulFlash flash_;
+  LoopbackEmul loopback_;
   ByteRing<kDeviceFifoBytes> device_fifo_;
   ByteRing<kDriverBytes> driver_;
   ByteRing<kHostPipeBytes> host_pipe_;

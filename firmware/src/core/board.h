@@ -41,6 +41,11 @@ class Board {
   // The two flash pages the calibration is saved in (cal_store.h), or NULL
   // on a board without them: boot then uses the defaults and `save` is refused.
   virtual FlashPages* cal_flash() { return 0; }
+  // The output read-back (docs/firmware.md, "Output self-test"): the latest
+  // 12-bit ADC code of the divider on the amplifier output, already converted
+  // (the tick reads it, never waits for it); 0xFFFF (kNoLoopbackCode) where
+  // the board has no read-back.
+  virtual uint16_t loopback_code() { return 0xFFFFu; }
 
  protected:
   ~Board() {}

@@ -37,6 +37,7 @@ void Firmware::begin() {
   tracker_ = PhaseTracker();
   laws_ = VoltageLaws();
   output_ = OutputStage();
+  loopback_.reset();
   supervisor_ = Supervisor();
   cfg_ = config_defaults();
   cal_state_ = cal_boot(board_.cal_flash(), &cfg_);  // the saved calibration, if any
@@ -224,6 +225,7 @@ inline void Firmware::queue_telemetry_(uint32_t last_tick_us) {
 
 void Firmware::tick() {
   adopt_pending_();
+  loopback_.on_tick(board_.loopback_code(), tick_count_);
   const uint64_t now_us = board_.now_us();
   const uint32_t last_tick_us = board_.last_tick_us();
   const bool fresh = read_sensor_(now_us);

@@ -24,6 +24,7 @@
 // The composition holds the parts by value (no heap). They include
 // firmware_types.h, never this header, so there is no include cycle.
 #include "line_reader.h"
+#include "loopback.h"
 #include "mlx90393_driver.h"
 #include "output_stage.h"
 #include "phase_tracker.h"
@@ -94,6 +95,7 @@ class Firmware : private CommandTarget {
   TableStore& tables() { return tables_; }
   CalState cal_state() const { return cal_state_; }
   CalSaveResult save_cal() { return cal_save(board_.cal_flash(), accepted_, &cal_state_); }
+  bool loopback(LoopbackBlock* out) const { return loopback_.latest(out); }
 
   void adopt_(const Config& next, bool clear_latched);
   // The steps of tick(), in order.
@@ -117,6 +119,7 @@ class Firmware : private CommandTarget {
   VoltageLaws laws_;
   TableStore tables_;  // the TABLE law's two buffers (service uploads, the tick switches)
   OutputStage output_;
+  LoopbackMeter loopback_;  // the output read-back, summed by the tick
   Supervisor supervisor_;
   TelemetryQueue telemetry_;
   LineReader reader_;

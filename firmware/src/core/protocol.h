@@ -11,6 +11,7 @@
 
 #include "cal_persist.h"
 #include "config.h"
+#include "loopback.h"
 #include "params.h"
 #include "table_store.h"
 #include "text_format.h"
@@ -63,6 +64,12 @@ class CommandTarget {
     return s;
   }
   virtual CalSaveResult save_cal() { return CalSaveResult::kNoFlash; }
+  // The latest complete block of output read-back codes (protocol `loopback`);
+  // false when there is none (no read-back on this board, or not yet).
+  virtual bool loopback(LoopbackBlock* out) const {
+    (void)out;
+    return false;
+  }
 
  protected:
   ~CommandTarget() {}

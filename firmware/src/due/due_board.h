@@ -41,6 +41,9 @@ class DueBoard : public Board {
   const char* port_name() override { return port_ == kPortUart ? "uart" : "usb"; }
   // The calibration pages in flash bank 1 (due_flash.h); `save` writes them from loop().
   FlashPages* cal_flash() override { return &cal_flash_; }
+  // The last result of the free-running ADC on the read-back channel: a
+  // register read, no conversion is started or waited for.
+  uint16_t loopback_code() override;
 
   // Called from TC3_Handler only.
   void on_tick_isr();
@@ -56,6 +59,7 @@ class DueBoard : public Board {
   static const uint32_t kRxPerPass = 64;
 
   void pull_rx(Firmware& fw);
+  void start_loopback_adc();
   void push_tx();
   void perform_reset_if_due();
 
