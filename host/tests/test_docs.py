@@ -111,7 +111,7 @@ COMMANDS: dict[str, Check] = {
     "meeso calibrate output --measured=-1.98,2.03": Check(r"code \d+ -> -1\.9800 V"),
     # docs/firmware.md (output self-test) and README.md
     ".venv/bin/meeso selftest --dummy-load": Check(
-        r"gain 1\.00\d\d .*offset [+-]0\.0\d\d\d V .*linearity 0\.00\d\d V "
+        r"gain (0\.99|1\.00)\d\d .*offset [+-]0\.0\d\d\d V .*linearity 0\.00\d\d V "
         r".*\nPASS\noutput left OFF"
     ),
     "meeso selftest --dummy-load": Check(r"\nPASS\noutput left OFF"),

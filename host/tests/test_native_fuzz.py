@@ -31,6 +31,7 @@ VALID = [
     "clear",
     "ping",
     "help",
+    "loopback",
 ]
 NAMES = [
     "mode", "dc.voltage_v", "sine.amplitude_v", "sine.phase_deg", "sine.offset_v",

@@ -38,7 +38,7 @@ class SelftestError(MeesoError):
 class SelftestLimits:
     """Pass limits. Their reasoning (docs/firmware.md, "Output self-test"): a gain 10 %
     off puts 3.3 V on the IPMC at a commanded 3 V and must fail; the read-back itself,
-    built with 0.1 % resistors, is good to about +-0.3 % in gain and +-15 mV in zero,
+    built with 0.1 % resistors, is good to about +-0.2 % in gain and +-14 mV in zero,
     plus the 3.3 V rail's error in gain; the ADC's noise averages to about 1 mV."""
 
     gain_tol: float = 0.03  # |gain - 1|
