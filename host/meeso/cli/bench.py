@@ -14,6 +14,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
+from .. import contract
 from ..errors import UsageError
 from .common import EXIT_OK, emit
 
@@ -354,7 +355,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "--control",
         metavar="SOCKET",
         help='JSON-lines control socket: {"cmd": "angle"} (true magnet angle), {"cmd": "fault", '
-        '"fault": "unplug|nak|stuck_bus|stale|wrong_id|sensor_reset", "active": true}, '
+        f'"fault": "{"|".join(contract.NATIVE_FAULTS)}", "active": true}}, '
         '{"cmd": "reset"}, {"cmd": "state"}',
     )
     p.add_argument(
