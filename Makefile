@@ -115,6 +115,7 @@ lint: venv
 	$(VENV)/bin/ruff check host sim hil_tests firmware/contract
 	$(VENV)/bin/ruff format --check host sim hil_tests firmware/contract
 	$(VENV)/bin/lint-imports --no-cache
+	$(VENV)/bin/mypy
 
 test-python: venv native
 	$(PY) -m pytest -q host/tests sim/tests

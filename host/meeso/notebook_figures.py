@@ -15,6 +15,7 @@ import matplotlib
 
 matplotlib.use("Agg")  # files only; no display needed
 import matplotlib.pyplot as plt
+import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
@@ -40,8 +41,9 @@ def save(fig: Figure, path: Any, dpi: int = 110) -> None:
 
 def _title(fig: Figure) -> str:
     sup = fig.get_suptitle() if hasattr(fig, "get_suptitle") else ""
-    if not sup and getattr(fig, "_suptitle", None) is not None:
-        sup = fig._suptitle.get_text()
+    old = getattr(fig, "_suptitle", None)  # matplotlib before get_suptitle()
+    if not sup and old is not None:
+        sup = old.get_text()
     return sup or " ".join(ax.get_title() for ax in fig.axes if ax.get_title())
 
 
@@ -75,12 +77,13 @@ def layout_problems(fig: Figure) -> list[str]:
                 problems.append(f"{name}: x label {xlabel!r} has no unit")
         elif not any(o.get_xlabel() for o in shared):
             problems.append(f"{name}: no x label and no labelled shared x axis")
-        legends = [ax.get_legend()] if ax.get_legend() is not None else []
+        own = ax.get_legend()
+        legends = [own] if own is not None else []
         legends += [lg for lg in fig.legends]
         for legend in legends:
             box = legend.get_window_extent(renderer)
             for line in ax.get_lines():
-                if not line.get_visible() or not len(line.get_xdata()):
+                if not line.get_visible() or not np.size(line.get_xdata()):
                     continue
                 xy = line.get_transform().transform(line.get_xydata())
                 inside = (

@@ -47,7 +47,7 @@ def check_table_mv(table_mv: Sequence[int]) -> tuple[int, ...]:
         raise TableError(f"a table holds 1 to {TABLE_POINTS_MAX} points, not {len(vals)}")
     out = []
     for i, v in enumerate(vals):
-        if isinstance(v, float) and not v.is_integer():
+        if isinstance(v, float) and not float(v).is_integer():
             raise TableError(f"point {i}: {v} is not a whole number of millivolts")
         iv = int(v)
         if abs(iv) > TABLE_LIMIT_MV:

@@ -146,7 +146,7 @@ def render_scenario(
         mp4 = out_dir / "gait.mp4"
         with imageio.get_writer(mp4, fps=FPS, macro_block_size=4) as wr:
             for fr in frames:
-                wr.append_data(np.asarray(fr.convert("RGB")))
+                wr.append_data(np.asarray(fr.convert("RGB")))  # type: ignore[attr-defined]  # v2 writer, untyped
         paths["mp4"] = mp4
     except (ImportError, RuntimeError, OSError):  # no ffmpeg: the GIF is the animation
         pass

@@ -51,7 +51,9 @@ SQUARE_PHASES_DEG = (0.0, 90.0, 180.0, 270.0)
 
 
 # ------------------------------------------------------------ parameterisation --
-def fourier_table_mv(coeffs: Sequence[float], points: int = TABLE_POINTS_MAX) -> tuple[int, ...]:
+def fourier_table_mv(
+    coeffs: Sequence[float] | npt.NDArray[np.float64], points: int = TABLE_POINTS_MAX
+) -> tuple[int, ...]:
     """The clipped Fourier law on `points` table points, in whole mV."""
     c = np.asarray(coeffs, dtype=float)
     if len(c) % 2 != 1:
@@ -244,7 +246,7 @@ def verify(
     assert best.table_mv is not None
     names = ["best law", *[n for n, _ in baselines()]]
     laws = [table_law(best.table_mv), *[law for _, law in baselines()]]
-    rows = []
+    rows: list[dict[str, Any]] = []
     if controller != "ideal":  # the winner as the search saw it, then as the firmware runs it
         ideal = score_laws(
             [laws[0]], fresh, result.objective, result.energy_weight, controller="ideal", **kw

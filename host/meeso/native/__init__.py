@@ -13,6 +13,7 @@ import ctypes
 import os
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -38,7 +39,7 @@ class NativeLibraryError(MeesoError):
     pass
 
 
-_CTYPES = {
+_CTYPES: dict[str, type[ctypes._SimpleCData[Any]]] = {
     "uint16_t": ctypes.c_uint16,
     "uint32_t": ctypes.c_uint32,
     "uint64_t": ctypes.c_uint64,
@@ -289,7 +290,7 @@ class NativeFirmware:
     def get_state(self) -> NativeState:
         st = _State()
         self._lib.meeso_native_get_state(self.handle, ctypes.byref(st))
-        return NativeState(**{name: getattr(st, name) for name, _ in _State._fields_})
+        return NativeState(**{f[0]: getattr(st, f[0]) for f in _State._fields_})
 
     # ------------------------------------------------------ conveniences ---
     def request(self, body: str, *, max_ticks: int = 50) -> Reply:

@@ -13,6 +13,7 @@ from __future__ import annotations
 import json
 import math
 from pathlib import Path
+from typing import Any
 
 from ..errors import UsageError
 from .csvlog import read_log
@@ -118,7 +119,7 @@ def _read_trace(path: Path) -> dict[str, list[float]]:
     return cols
 
 
-def _scenario_title(path: Path) -> tuple[str, dict[str, object]]:
+def _scenario_title(path: Path) -> tuple[str, dict[str, Any]]:
     scenario = path.with_name("scenario.json")
     if not scenario.is_file():
         return f"simulator trace {path.name}", {}
