@@ -171,10 +171,21 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--trials-3d", type=int, default=30)
     ap.add_argument("--duration-3d", type=float, default=60.0)
     ap.add_argument(
-        "--shape-friction", action="store_true", help="the reduced model's shape-friction option"
+        "--no-shape-friction",
+        action="store_true",
+        help="the reduced model with its shape from the energy alone (shape friction off)",
+    )
+    ap.add_argument(
+        "--flat-floor",
+        action="store_true",
+        help="the reduced model on a flat floor, not the trough",
     )
     args = ap.parse_args(argv)
-    params = dc.replace(DEFAULT, shape_friction=True) if args.shape_friction else DEFAULT
+    params = DEFAULT
+    if args.no_shape_friction:
+        params = dc.replace(params, shape_friction=False)
+    if args.flat_floor:
+        params = dc.replace(params, trough=False)
     args.out.mkdir(parents=True, exist_ok=True)
     res: dict[str, dict[str, Any]] = {}
     meta: dict[str, str] = {}

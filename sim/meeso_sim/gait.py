@@ -149,25 +149,78 @@ class Geometry:
         else:  # the cubic with those end slopes (exact arc when e = 0): (2EI/L)(a² + 3e²)
             self.k_arch, self.k_s = 0.5, 1.5
             self.q_arch, self.q_s = 0.25, 0.15
+        # The trough (half-cylinder of radius Rt, docs/simulation.md §1): a foot pitched
+        # beyond th_c = atan(w/R), w = sqrt(Rt² - R²), no longer stands on its bottom
+        # corner but on two points of its face edge up the trough's sides. Its centre then
+        # sits at Rt - (w - t/2)|sin th| and it pitches about the line through those points,
+        # at height Rt - w/|sin th|: the lever that turns pitch into travel falls from
+        # ~R to ~w·cos²th/sin th + (t/2) sin th [C].
+        self.trough = p.trough
+        rt = 0.5 * m3.trough_diameter_m
+        # in the trough a clamp's or the strip's lower edges (half-width b) meet its wall at
+        # Rt - sqrt(Rt² - b²) above the bottom line, not at the bottom [C]
+        self.clamp_floor_z, self.strip_floor_z = 0.0, 0.0
+        if self.trough:
+            self.clamp_floor_z = rt - float(np.sqrt(rt**2 - (0.5 * m3.clamp_width_m) ** 2))
+            self.strip_floor_z = rt - float(np.sqrt(rt**2 - (0.5 * m3.strip_width_m) ** 2))
+            self.strip_floor_z += 0.5 * m3.strip_thickness_m
+        self.w = float(np.sqrt(max(rt * rt - self.r * self.r, 0.0)))
+        self.th_c = float(np.arctan2(self.w, self.r))
+        self.rt = rt
+        if self.trough:
+            tc = self.th_c
+            sc, cc = np.sin(tc), np.cos(tc)
+            z_flat = self.rho + (self.r - self.rho) * cc + self.flat * sc
+            # the rounded corner (rho) lowers the flat-floor branch a little: shift the trough
+            # branch by the same amount so the height is continuous at th_c
+            self.z_shift = z_flat - (rt - (self.w - 0.5 * self.t) * sc)
+            self.off_c = -self.rho * tc - (self.r - self.rho) * sc + self.flat * (cc - 1.0)
+            self.prim_c = self.w * (np.log(np.tan(0.5 * tc)) + cc) - 0.5 * self.t * cc
+            self.cont_c = -(self.r - self.rho) * sc + self.flat * cc
+            self.cont_tc = -(self.w - 0.5 * self.t) * cc
 
     def centre_z(self, th: Array) -> Array:
-        return self.rho + (self.r - self.rho) * np.cos(th) + self.flat * np.abs(np.sin(th))
+        a = np.abs(th)
+        z = self.rho + (self.r - self.rho) * np.cos(a) + self.flat * np.sin(a)
+        if not self.trough:
+            return z
+        zt = self.rt - (self.w - 0.5 * self.t) * np.sin(a) + self.z_shift
+        return np.where(a > self.th_c, zt, z)
 
     def anchor_offset(self, th: Array) -> Array:
         """Foot centre x minus its anchor x for pitch th (tipping onto a rounded corner, then
-        rolling on it)."""
+        rolling on it; beyond th_c rolling on the face edge up the trough's sides). Its
+        derivative is minus the lever, the centre's height above the pitching axis."""
         sg = np.sign(th)
-        return -self.rho * th - (self.r - self.rho) * np.sin(th) + sg * self.flat * (np.cos(th) - 1)
+        a = np.abs(th)
+        off = -self.rho * a - (self.r - self.rho) * np.sin(a) + self.flat * (np.cos(a) - 1)
+        if self.trough:
+            at = np.maximum(a, self.th_c)
+            prim = self.w * (np.log(np.tan(0.5 * at)) + np.cos(at)) - 0.5 * self.t * np.cos(at)
+            off = np.where(a > self.th_c, self.off_c - (prim - self.prim_c), off)
+        return sg * off
+
+    def wedge(self, th: Array) -> Array:
+        """Friction per unit weight carried, relative to a flat floor: on the trough's sides
+        the contact normals lean by beta (cos beta = w/(Rt |sin th|)), so the normal forces
+        that carry the weight are 1/cos beta larger, and so is their friction [C]."""
+        if not self.trough:
+            return np.ones_like(th)
+        return np.maximum(self.rt * np.abs(np.sin(th)) / self.w, 1.0)
 
     def contact_offset(self, th: Array) -> Array:
-        """Foot centre x minus its contact point x."""
-        return -(self.r - self.rho) * np.sin(th) + np.sign(th) * self.flat * np.cos(th)
+        """Foot centre x minus its contact point x (beyond th_c: the face-edge points)."""
+        sg = np.sign(th)
+        a = np.abs(th)
+        off = -(self.r - self.rho) * np.sin(a) + self.flat * np.cos(a)
+        if self.trough:
+            off = np.where(a > self.th_c, -(self.w - 0.5 * self.t) * np.cos(a), off)
+        return sg * off
 
     def shape(self, th1: Array, th2: Array) -> Shape:
         c1, s1, c2, s2 = np.cos(th1), np.sin(th1), np.cos(th2), np.sin(th2)
-        zr = self.r - self.rho
-        z1 = self.rho + zr * c1 + self.flat * np.abs(s1)
-        z2 = self.rho + zr * c2 + self.flat * np.abs(s2)
+        z1 = self.centre_z(th1)
+        z2 = self.centre_z(th2)
         cl, sz = self.clamp, self.strip_z
         # strip ends: rear centre + c·u1 + z_s·n1, front centre - c·u2 + z_s·n2, with the axis
         # u = (cos th, sin th) and the foot's up-normal n = (-sin th, cos th)
@@ -192,12 +245,12 @@ class Geometry:
         """How far the rear clamp, the front clamp and a sagging strip's middle would dip
         below the floor (m, >= 0). The strip's middle sags below its chord like an arc with
         the mean end slope."""
-        p1 = np.maximum(-sh.low1_z, 0.0)
-        p2 = np.maximum(-sh.low2_z, 0.0)
+        p1 = np.maximum(self.clamp_floor_z - sh.low1_z, 0.0)
+        p2 = np.maximum(self.clamp_floor_z - sh.low2_z, 0.0)
         a = 0.5 * (sh.b1 - sh.b2)
         aa = np.maximum(-a, 1e-9)
         sag = np.where(a < 0, sh.chord * (1.0 - np.cos(aa)) / (2.0 * aa), 0.0)
-        mid = np.maximum(sag - 0.5 * (sh.end1_z + sh.end2_z), 0.0)
+        mid = np.maximum(sag + self.strip_floor_z - 0.5 * (sh.end1_z + sh.end2_z), 0.0)
         return p1, p2, mid
 
 
@@ -375,6 +428,7 @@ class GaitModel:
         dt: float,
         v1: Array,
         v2: Array,
+        roll: Array,
     ) -> tuple[Array, Array]:
         """Slides (d1, d2) of the two anchors in one step, d2 - d1 = ds, from Coulomb
         friction per foot, the medium's linear drag on each foot and each foot's inertia
@@ -387,7 +441,10 @@ class GaitModel:
         m_dt2 = self.slide_mass_kg / dt**2
         cv1 = self.drag_rear_n_s_m / dt + m_dt2
         cv2 = self.drag_front_n_s_m / dt + m_dt2
-        fx = fx + self.slide_mass_kg * (v1 + v2) / dt  # momentum carried into the step
+        # momentum carried into the step (v1, v2: the feet's centre velocities, slide and
+        # rolling); the feet's centres also move by rolling this step (roll, the two feet's
+        # rolling displacements summed): that acceleration too needs the floor's friction
+        fx = fx + self.slide_mass_kg * (v1 + v2) / dt - self.slide_mass_kg * roll / dt**2
         k1, k2 = muk[:, 0] * n1, muk[:, 1] * n2
         kb = 0.5 * (muk[:, 0] + muk[:, 1]) * nb
         sds = np.sign(ds)
@@ -506,6 +563,7 @@ class GaitModel:
         s_prev = geo.anchor_separation(th[:, 0], th[:, 1])
         a2 = a1 + s_prev
         v1, v2 = np.zeros(n), np.zeros(n)
+        o1, o2 = geo.anchor_offset(th[:, 0]), geo.anchor_offset(th[:, 1])
         n1, n2 = np.full(n, self.w), np.full(n, self.w)  # replaced by the loads at step 0
         last = steps
         for k in range(steps):
@@ -515,17 +573,26 @@ class GaitModel:
                 th_prev = th
                 hold = None
                 if p.shape_friction:
-                    weak = mus[:, 0] * np.maximum(n1, 0.0) <= mus[:, 1] * np.maximum(n2, 0.0)
-                    f_s = np.where(weak, mus[:, 0] * n1, mus[:, 1] * n2).clip(min=0.0)
-                    f_k = np.where(weak, muk[:, 0] * n1, muk[:, 1] * n2).clip(min=0.0)
+                    kw = np.stack([geo.wedge(th[:, 0]), geo.wedge(th[:, 1])], axis=1)
+                    mus_k, muk_k = mus * kw, muk * kw
+                    weak = mus_k[:, 0] * np.maximum(n1, 0.0) <= mus_k[:, 1] * np.maximum(n2, 0.0)
+                    f_s = np.where(weak, mus_k[:, 0] * n1, mus_k[:, 1] * n2).clip(min=0.0)
+                    f_k = np.where(weak, muk_k[:, 0] * n1, muk_k[:, 1] * n2).clip(min=0.0)
                     hold = (s_prev, f_s, f_k)
                 th = self._newton(pred, x, m_a, r_a, moment_n_m[:, k], iters, (pred, i_dt2), hold)
             t1, t2 = th[:, 0], th[:, 1]
             sh = geo.shape(t1, t2)
             s_new = sh.dx + geo.anchor_offset(t1) - geo.anchor_offset(t2)
             n1, n2, nb, fx = self.normal_forces(th, x, m_a, r_a, sh)
-            d1, d2 = self._slide(s_new - s_prev, fx, n1, n2, nb, mus, muk, dt, v1, v2)
-            v1, v2 = d1 / dt, d2 / dt
+            o1_new, o2_new = geo.anchor_offset(t1), geo.anchor_offset(t2)
+            do1, do2 = o1_new - o1, o2_new - o2
+            o1, o2 = o1_new, o2_new
+            kw = np.stack([geo.wedge(t1), geo.wedge(t2)], axis=1)
+            d1, d2 = self._slide(
+                s_new - s_prev, fx, n1, n2, nb, mus * kw, muk * kw, dt, v1, v2, do1 + do2
+            )
+            # each foot's centre velocity: its anchor's slide plus its rolling
+            v1, v2 = (d1 + do1) / dt, (d2 + do2) / dt
             a1 += d1
             a2 += d2
             s_prev = s_new

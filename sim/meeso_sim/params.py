@@ -114,8 +114,10 @@ class FrictionParams:
     """Magnet-in-silicone feet on the trough [A]; gait-numbers §8 defaults, scatter for foot
     defects."""
 
-    mu_static: float = 0.35  # [A]
-    mu_kinetic: float = 0.3  # [A]
+    mu_static: float = 0.35  # [A] the 3D model's one coefficient (model3d.mu)
+    # [A] = mu_static, as the 3D model's one coefficient; chosen by the DC cross-check
+    # (docs/simulation.md §3; 0.3 before: +3 V effect 5 pp further from the 3D's)
+    mu_kinetic: float = 0.35
     scatter: float = 0.10  # [A] per-foot, per-trial relative sd (foot defects, gait-numbers §8)
     # Linear drag on a sliding foot in every medium, N per m/s [A]: small (a foot's Stokes
     # drag in water is ~1e-4); it makes the split unique when both feet slide.
@@ -126,7 +128,7 @@ class FrictionParams:
     # The reduced model's lumped drag of the tether on the rear foot in the rig medium,
     # N per m/s [CAL]: chosen for the experiment's ~2 mm step per turn with the IPMC off
     # (docs/simulation.md §3); the 3D model has its own (model3d.tether_drag_n_s_m).
-    tether_drag_n_s_m: float = 0.35
+    tether_drag_n_s_m: float = 0.33
 
 
 @dataclass(frozen=True)
@@ -236,11 +238,15 @@ class SimParams:
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1
-    # the reduced model, option: friction resists the shape change (a shape that needs a foot
-    # to slide is held while the weaker anchor's static friction can hold it) [A]. Closer to
-    # the 3D model, but the speed stops falling with distance at positive V, so off by
-    # default (docs/simulation.md §9); use tether_drag_n_s_m = 0.2 with it.
-    shape_friction: bool = False
+    # the reduced model: friction resists the shape change (a shape that needs a foot to
+    # slide is held while the weaker anchor's static friction can hold it), as the 3D model
+    # shows (docs/simulation.md §9) [A]; False: the shape from the energy alone
+    shape_friction: bool = True
+    # the reduced model: the feet stand in the half-cylindrical trough (model3d's diameter):
+    # beyond ~0.43 rad of pitch a foot bears on its face edge up the trough's sides (a shorter
+    # rolling lever, more friction per unit weight), and the clamps and the strip meet the
+    # walls above the bottom line [P §1][C]; False: a flat floor
+    trough: bool = True
     tick_s: float = 0.001  # [P §1] the 1 kHz control tick
     # Which foot's dipole points along +x at rest (+1 rear, -1 front). Chosen so that the drive
     # sense moves the robot to +x [P §3]; reversing it reverses travel (a test).

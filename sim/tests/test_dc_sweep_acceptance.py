@@ -50,12 +50,6 @@ def test_no_actuation_step_is_1_to_4_mm_per_turn(rig_step_results: dict) -> None
     assert 1.0 <= step <= 4.0, step
 
 
-@pytest.mark.xfail(
-    reason="known gap of the two-pitch reduced model (issue 8, docs/simulation.md §9): its speed "
-    "falls with distance, but at some voltages by less than 10 % (30 trials: -1 V and +3 V), "
-    "depending on the trials drawn",
-    strict=False,
-)
 def test_speed_falls_with_distance_from_the_magnet(dc_results: dict) -> None:
     for row in dc_results["scenarios"]:
         prof = [v for v in row["speed_profile"]["mean_mm_s"] if v is not None]

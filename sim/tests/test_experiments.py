@@ -28,12 +28,6 @@ def test_table1_runs_the_three_methods_with_the_firmware(
     assert (tmp_path / "table1.txt").read_text().startswith("Table 1")
 
 
-@pytest.mark.xfail(
-    reason="known gap of the two-pitch reduced model (issue 8, docs/simulation.md §9): in the "
-    "rig medium its Table 1 methods differ by less than their trial-to-trial scatter (ANOVA "
-    "p = 0.17 at 8 trials of 28 s, 0.10 at 12 of 30 s); the paper's p < 0.05 is not reproduced yet",
-    strict=False,
-)
 def test_table1_methods_differ_significantly(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
