@@ -1,7 +1,8 @@
 """Reduced planar, quasi-static gait model: two magnet feet that pitch independently, joined
 by an elastic strip.
 
-Coordinates (docs/simulation.md §1): x along the trough, z up, floor at z = 0. Per trial the
+Coordinates (docs/simulation.md §1): x along the trough, z up, the trough's bottom line at
+z = 0 (a half-cylinder, params.trough; a flat floor if off). Per trial the
 state is the two foot pitches th1 (rear) and th2 (front) (a foot's axis direction
 (cos th, sin th) in the side view; th1 > 0 > th2 is an ∩ arch, concave toward the ground)
 and the two feet's floor anchors a1, a2 (where each foot would be if it rolled back to flat
@@ -15,7 +16,10 @@ Newton steps on a 3 x 3 finite-difference stencil. The two feet feel unequal act
 has an arch mode and an S mode. The change of anchor separation S(th1, th2) must then be
 taken by sliding: Coulomb stick-slip per foot picks which foot anchors from the normal forces
 that the actuator's forces and torques leave on each foot (lift-off when a normal force would
-be negative). All trials run at once (axis 0).
+be negative), with the feet's momentum (sliding and rolling) in the balance. With
+shape_friction the shape itself is held while the weaker anchor's static friction can hold
+it (the 3D model's late snap-through, docs/simulation.md §9). All trials run at once
+(axis 0).
 """
 
 from __future__ import annotations
@@ -119,9 +123,10 @@ class Geometry:
     reaching c = t/2 + clamp length along its axis toward the other foot, holding the strip
     at height z_s above the axis. The strip (length L_b, inextensible) leaves the clamps
     along the foot axes, so its end slopes are the foot pitches minus its chord's slope. Its
-    shape is the cubic with those end slopes; the chord follows from the length,
-    L_b·sinc(q) with q² = (2b1² - b1·b2 + 2b2²)/5 (exact for the symmetric arc, second order
-    otherwise).
+    shape family is body.strip_shape (the arc for the arch part, the full sine for the S
+    part by default); the chord follows from the length, L_b·sinc(q). In the trough
+    (params.trough) a foot pitched beyond th_c stands on its face edge up the walls (see
+    __init__).
     """
 
     def __init__(self, p: SimParams) -> None:

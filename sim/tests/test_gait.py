@@ -99,6 +99,40 @@ def test_geometry_is_continuous_and_rolls_with_gain_2r() -> None:
     np.testing.assert_allclose(gain, 2 * DEFAULT.foot.radius_m, rtol=1e-3)
 
 
+def test_a_pitched_foot_in_the_trough_bears_on_its_face_edge_up_the_walls() -> None:
+    """Brute force: the lowest centre height at which a ring foot (sharp edges) pitched by th
+    fits in the half-cylinder, over points of its two face-edge circles, against the model's
+    closed form; and the rolling lever -d(offset)/dth = centre height minus the height of
+    the line it pitches about (where those points touch the wall)."""
+    p = dc.replace(DEFAULT, foot=dc.replace(DEFAULT.foot, base_radius_m=0.0))
+    geo = Geometry(p)
+    r, t = p.foot.radius_m, p.foot.thickness_m
+    rt = 0.5 * p.model3d.trough_diameter_m
+    psi = np.linspace(0.0, 2 * np.pi, 200001)
+    for th in (0.2, 0.5, 0.7, 0.9, -0.7):
+        best_z, best_zc = -np.inf, 0.0
+        for face in (-0.5, 0.5):
+            y = r * np.cos(psi)
+            dz = r * np.sin(psi) * np.cos(th) + face * t * np.sin(th)  # rim point below centre
+            wall = rt - np.sqrt(np.maximum(rt * rt - y * y, 0.0))  # trough surface height at y
+            need = wall - dz  # centre height that puts this rim point on the wall
+            i = int(np.argmax(need))
+            if need[i] > best_z:
+                best_z, best_zc = need[i], wall[i]
+        np.testing.assert_allclose(geo.centre_z(np.array(th)), best_z, atol=2e-7)
+        h = 1e-6
+        lever = -(geo.anchor_offset(np.array(th + h)) - geo.anchor_offset(np.array(th - h)))
+        lever = lever / (2 * h)
+        np.testing.assert_allclose(lever, best_z - best_zc, atol=2e-6)
+    # below th_c it stands on its bottom corner, as on a flat floor; the wedge factor is 1
+    # there and grows beyond it (more normal force per unit weight on the walls)
+    flat = Geometry(dc.replace(p, trough=False))
+    th = np.array([0.1, 0.3, 0.42])
+    np.testing.assert_allclose(geo.centre_z(th), flat.centre_z(th), rtol=1e-12)
+    np.testing.assert_allclose(geo.wedge(th), 1.0)
+    assert np.all(np.diff(geo.wedge(np.array([0.5, 0.7, 0.9]))) > 0)
+
+
 def test_symmetric_arch_is_the_arc_of_the_one_coordinate_model() -> None:
     """Feet +a and -a: the strip's chord is L_b sin(a)/a and the feet sit the clamps' reach
     further apart, horizontally, as for an arc between the clamp ends."""
