@@ -128,7 +128,7 @@ class FrictionParams:
     # The reduced model's lumped drag of the tether on the rear foot in the rig medium,
     # N per m/s [CAL]: chosen for the experiment's ~2 mm step per turn with the IPMC off
     # (docs/simulation.md §3); the 3D model has its own (model3d.tether_drag_n_s_m).
-    tether_drag_n_s_m: float = 0.33
+    tether_drag_n_s_m: float = 0.3
 
 
 @dataclass(frozen=True)

@@ -13,10 +13,12 @@ from meeso_sim.experiments import scenarios_for, sweep, table1
 def test_table1_runs_the_three_methods_with_the_firmware(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
-    tab = table1(8, tmp_path, progress=False, duration_s=28.0)  # medium rig, ~2 mm/turn
+    # medium rig, ~2 mm/turn; the slowest of these 8 trials (its rear foot's friction draw
+    # well above its front foot's, docs/simulation.md §9) needs ~30 s to 20 mm
+    tab = table1(8, tmp_path, progress=False, duration_s=40.0)
     text = tab.format()
     assert "20 mm" in text and "60 mm" in text and "paper (experiment)" in text
-    # 28 s is too short for most robots to reach 60 mm: said ("k/8" or "not reached"), not hidden
+    # 40 s is too short for most robots to reach 60 mm: said ("k/8" or "not reached"), not hidden
     row60 = next(line for line in text.splitlines() if line.strip().startswith("60 mm"))
     assert "not reached" in row60 or re.search(r"\([0-7]/8\)", row60), row60
     st = {m: tab.row(m, "20") for m in ("No Act.", "DC Act.", "SQW Act.")}
@@ -31,7 +33,10 @@ def test_table1_runs_the_three_methods_with_the_firmware(
 def test_table1_methods_differ_significantly(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
-    tab = table1(8, tmp_path, progress=False, duration_s=28.0)
+    # 30 trials per method, as the paper's simulations ran (docs/reference/paper.md §3): the
+    # model's trial-to-trial spread in the rig medium (~30 %) is larger than the DC gain's
+    # share at 8 trials (p = 0.2-0.4 there, docs/simulation.md §5)
+    tab = table1(30, tmp_path, progress=False, duration_s=28.0)
     p = tab.p_value("20")
     assert p is not None and 0.0 <= p < 0.05, p
 
