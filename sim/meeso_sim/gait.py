@@ -587,9 +587,9 @@ class GaitModel:
                 th = self._newton(pred, x, m_a, r_a, moment_n_m[:, k], iters, (pred, i_dt2), hold)
             t1, t2 = th[:, 0], th[:, 1]
             sh = geo.shape(t1, t2)
-            s_new = sh.dx + geo.anchor_offset(t1) - geo.anchor_offset(t2)
-            n1, n2, nb, fx = self.normal_forces(th, x, m_a, r_a, sh)
             o1_new, o2_new = geo.anchor_offset(t1), geo.anchor_offset(t2)
+            s_new = sh.dx + o1_new - o2_new
+            n1, n2, nb, fx = self.normal_forces(th, x, m_a, r_a, sh)
             do1, do2 = o1_new - o1, o2_new - o2
             o1, o2 = o1_new, o2_new
             kw = np.stack([geo.wedge(t1), geo.wedge(t2)], axis=1)
@@ -601,8 +601,8 @@ class GaitModel:
             a1 += d1
             a2 += d2
             s_prev = s_new
-            x1 = a1 + geo.anchor_offset(t1)
-            x2 = a2 + geo.anchor_offset(t2)
+            x1 = a1 + o1
+            x2 = a2 + o2
             x = 0.5 * (x1 + x2)
             for key, val in (("x", x), ("t1", t1), ("t2", t2), ("x1", x1), ("x2", x2)):
                 outs[key][:, k] = val
