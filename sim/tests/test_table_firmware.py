@@ -74,8 +74,13 @@ def test_a_square_table_runs_as_fast_as_the_square_law(native_firmware_available
         LawSpec("table", table_mv=square_table_mv(3.0, 270.0), phase_deg=0.0),
     ]
     # 8 trials of 12 s: the two-pitch model's stick-slip is chaotic enough that 4 trials of
-    # 8 s differ by 1.6 % between two equal laws (8 x 12 s: 0.1 %)
+    # 8 s differ by 1.6 % between two equal laws. With shape friction (the arch held, then
+    # a snap) the gait feels when in the turn the voltage switches: the table's one-point
+    # ramps (5.6 deg) at the two edges make it 1.4 % faster on these 8 trials, 1.0 % on 16
+    # others (paired per trial: -1.7 ... +3.3 %). At 3 % this catches a table one point
+    # late (+4.8 %) but not one point early (-1.9 %) nor a level 10 % low (+0.2 %): the
+    # table's exact output is checked against its independent evaluation above
     res = run_trials(laws, trial_seeds_for(5, 8), "firmware", duration_s=12.0, stop_x_mm=None)
     sq, tab = (np.mean(speed_at_x0(res.gait.t_s, res.gait.x_mm[sl])) for sl in res.slices)
     assert np.isfinite(sq) and sq > 1.5
-    assert abs(tab - sq) / sq < 0.01, (sq, tab)
+    assert abs(tab - sq) / sq < 0.03, (sq, tab)
