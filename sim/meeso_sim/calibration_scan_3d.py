@@ -8,7 +8,7 @@ experiment's ~2 mm step per turn with the IPMC off (medium `rig`) may choose a p
   effects and the 0 V step;
 - medium rig: the tether's lumped drag against the 0 V step (the water drag is MuJoCo's
   inertia-box model with water's density and viscosity, not a free parameter);
-- the time step: the speed at x = 0 (0 V) at dt, dt/2 and dt/4.
+- the time step: the speed (0 V) on a ladder of steps, the same trials at each (paired).
 
 Prints the tables and writes calibration_scan_3d.png.
 """
@@ -21,6 +21,8 @@ import json
 import time
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from .batch import run_batch
 from .controllers import LawSpec
@@ -92,20 +94,78 @@ def scan_tether(trials: int, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
     return rows
 
 
-def convergence(trials: int, seed: int = 5, p: SimParams = DEFAULT) -> list[dict[str, Any]]:
-    rows = []
-    for div in (1, 2, 4):
-        dt = p.model3d.dt_s / div
+def paired_change(coarse: np.ndarray, fine: np.ndarray) -> tuple[float, float, int]:
+    """What halving the step does to the mean speed, mean(fine)/mean(coarse) - 1, and its
+    standard error from the per-trial differences (the same trials at both steps:
+    common random numbers, so the trial-to-trial spread cancels), over the trials finite in
+    both. Returns (change, se, n)."""
+    ok = np.isfinite(coarse) & np.isfinite(fine)
+    c, f = coarse[ok], fine[ok]
+    if len(c) < 2:
+        return float("nan"), float("nan"), len(c)
+    diff = f - c
+    se = float(diff.std(ddof=1) / np.sqrt(len(c)) / c.mean())
+    return float(f.mean() / c.mean() - 1.0), se, len(c)
+
+
+def convergence(
+    trials: int,
+    seed: int = 1,
+    dts_s: tuple[float, ...] = (4e-3, 2e-3, 1e-3, 5e-4, 2.5e-4),
+    duration_s: float = 8.0,
+    p: SimParams = DEFAULT,
+) -> list[dict[str, Any]]:
+    """The time-step ladder, 0 V, medium paper: the same trials (seed, pose errors, start
+    positions, friction draws) at every step, two metrics per trial: the speed at x = 0 (the
+    sweeps' metric, three turns) and the mean speed from t = 1 s to the end (more turns, less
+    turn-to-turn noise). Each row after the first has the paired change against the next
+    finer step."""
+    rows: list[dict[str, Any]] = []
+    prev: tuple[np.ndarray, np.ndarray] | None = None
+    for dt in dts_s:
         q = dc.replace(p, model3d=dc.replace(p.model3d, dt_s=dt))
         c0 = time.process_time()
-        (z0,) = _speeds(q, (0.0,), trials, "paper", dur=6.0, seed=seed)
-        rows.append(
-            {"dt_s": dt, "speed": z0["mean"], "ci95": z0["ci95"], "cpu_s": time.process_time() - c0}
+        res = run_batch(
+            [LawSpec("off")],
+            trials,
+            "ideal",
+            params=q,
+            duration_s=duration_s,
+            stop_x_mm=None,
+            model="3d",
+            medium="paper",
+            seed=seed,
         )
-        print(
-            f" dt {dt * 1e3:5.2f} ms | speed at x=0 {z0['mean']:.3f} ± {z0['ci95']:.3f} mm/s",
-            flush=True,
+        t, x = res.gait.t_s, res.gait.x_mm
+        v0 = speed_at_x0(t, x)
+        i1 = int(np.searchsorted(t, 1.0))
+        vl = (x[:, -1] - x[:, i1]) / (t[-1] - t[i1])
+        row: dict[str, Any] = {
+            "dt_s": dt,
+            "speed_x0": mean_ci95(v0),
+            "speed_long": mean_ci95(vl),
+            "unstable": int(np.sum(res.gait.unstable)),
+            "cpu_s": time.process_time() - c0,
+        }
+        msg = (
+            f" dt {dt * 1e3:5.3g} ms | speed at x=0 {np.nanmean(v0):.3f} mm/s | "
+            f"mean speed 1-{duration_s:g} s {np.nanmean(vl):.3f} mm/s | unstable {row['unstable']}"
         )
+        if prev is not None:
+            # the previous (coarser) step against this one: halving the step
+            for key, a, b in (("x0", prev[0], v0), ("long", prev[1], vl)):
+                ch, se, n = paired_change(a, b)
+                rows[-1][f"halving_{key}"] = {"change": ch, "se": se, "n": n}
+            h0, hl = rows[-1]["halving_x0"], rows[-1]["halving_long"]
+            msg += (
+                f"\n   halving {rows[-1]['dt_s'] * 1e3:g} -> {dt * 1e3:g} ms changes the speed by "
+                f"{100 * h0['change']:+.1f} % (paired SE {100 * h0['se']:.1f} %) at x=0, "
+                f"{100 * hl['change']:+.1f} % (paired SE {100 * hl['se']:.1f} %) "
+                f"over 1-{duration_s:g} s"
+            )
+        rows.append(row)
+        prev = (v0, vl)
+        print(msg, flush=True)
     return rows
 
 
@@ -161,8 +221,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", type=Path, default=Path("."))
     ap.add_argument("--trials", type=int, default=12)
-    ap.add_argument("--convergence-trials", type=int, default=60)
-    ap.add_argument("--convergence-seed", type=int, default=5)
+    ap.add_argument("--convergence-trials", type=int, default=30)
+    ap.add_argument("--convergence-seed", type=int, default=1)
+    ap.add_argument("--convergence-dts-ms", default="4,2,1,0.5,0.25")
+    ap.add_argument("--convergence-duration", type=float, default=8.0)
     ap.add_argument("--skip", default="", help="comma list of: height,tether,convergence")
     args = ap.parse_args(argv)
     skip = set(args.skip.split(","))
@@ -170,7 +232,10 @@ def main(argv: list[str] | None = None) -> int:
     out: dict[str, Any] = {}
     if "convergence" not in skip:
         print("time-step convergence (medium paper, 0 V):")
-        out["convergence"] = convergence(args.convergence_trials, args.convergence_seed)
+        dts = tuple(float(v) * 1e-3 for v in args.convergence_dts_ms.split(","))
+        out["convergence"] = convergence(
+            args.convergence_trials, args.convergence_seed, dts, args.convergence_duration
+        )
     hrows = trows = []
     if "height" not in skip:
         print("actuator height (medium paper):")

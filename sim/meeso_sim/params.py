@@ -211,7 +211,9 @@ class Model3dParams:
     solref_timeconst_s: float = 0.004
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.0001)  # [S] MuJoCo docs, width 0.1 mm
     impratio: float = 10.0  # [S] MuJoCo docs: elliptic cones with a large impratio against creep
-    dt_s: float = 0.002  # [CAL] by the convergence check (halving it: < 2 % at x = 0)
+    # [A] chosen for cost (the 10 min sweep budget). Halving it passes the 2 % check within its
+    # statistics, but the ladder below 0.5 ms is NOT converged (docs/simulation.md §8.2)
+    dt_s: float = 0.002
     # medium "paper": the paper's WEBOTS model (buoyancy, no viscous water, no tether) [P §5];
     # "rig": MuJoCo's inertia-box water drag (rho, mu of water [S]) and the tether's drag.
     medium: str = "paper"

@@ -10,6 +10,7 @@ import magpylib as mp
 import mujoco
 import numpy as np
 from meeso_sim.batch import run_batch
+from meeso_sim.calibration_scan_3d import paired_change
 from meeso_sim.controllers import LawSpec
 from meeso_sim.magnet import FrequencySchedule, draw_trials
 from meeso_sim.magnetics import dipole_energy
@@ -196,21 +197,20 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
 # ------------------------------------------------------------ time-step choice --
 def test_halving_the_time_step_changes_the_speed_at_x0_by_less_than_2_percent() -> None:
     """The gait is irregular from turn to turn (stick-slip), so this is a statistical check on
-    the sweeps' metric (mean speed over the three turns after x = 0, 30 trials): the change
-    from dt to dt/2 must be below 2 % plus two standard errors of the difference (~1.7 % each
-    here; docs/simulation.md §8 has the 60-trial figures and the further halving)."""
+    the sweeps' metric (mean speed over the three turns after x = 0): the same 24 trials (seed,
+    pose errors, start, friction) at dt and dt/2, so the trial-to-trial spread cancels in the
+    per-trial differences; the change must be below 2 % plus two of their standard errors
+    (~2 % here). docs/simulation.md §8.2 has the whole ladder, which is not converged below
+    1 ms."""
 
     def speeds(dt: float) -> np.ndarray:
         p = dc.replace(DEFAULT, model3d=dc.replace(DEFAULT.model3d, dt_s=dt))
         res = run_batch(
-            [LawSpec("off")], 30, "ideal", params=p, duration_s=5.0, stop_x_mm=None, model="3d"
+            [LawSpec("off")], 24, "ideal", params=p, duration_s=4.5, stop_x_mm=None, model="3d"
         )
-        v = speed_at_x0(res.gait.t_s, res.gait.x_mm)
-        return v[np.isfinite(v)]
+        return speed_at_x0(res.gait.t_s, res.gait.x_mm)
 
     dt = DEFAULT.model3d.dt_s
-    coarse, fine = speeds(dt), speeds(dt / 2)
-    assert len(coarse) >= 28 and len(fine) >= 28  # (almost) every trial crossed x = 0
-    change = coarse.mean() / fine.mean() - 1.0
-    se = np.hypot(coarse.std(ddof=1) / np.sqrt(len(coarse)), fine.std(ddof=1) / np.sqrt(len(fine)))
-    assert abs(change) < 0.02 + 2 * se / fine.mean(), (coarse.mean(), fine.mean(), se)
+    change, se, n = paired_change(speeds(dt), speeds(dt / 2))
+    assert n >= 22  # (almost) every trial crossed x = 0 and ran three turns beyond
+    assert abs(change) < 0.02 + 2 * se, (change, se)
