@@ -53,9 +53,14 @@ def sweep_title(results: dict[str, Any], specs: Sequence[Curve]) -> str:
         phases = sorted({s.phase_deg for s in specs if s.phase_deg is not None})
         amp = max((s.value_v for s in specs if s.scheme == scheme), default=3.0)
         what = f"amplitude {amp:g} V, φ = {', '.join(f'{p:g}' for p in phases)} deg"
+    model = (
+        f"3D MuJoCo model, medium {results.get('medium', '?')}\n"
+        if results.get("model") == "3d"
+        else ""
+    )
     return (
         f"Fig. 4-style: {SCHEME_TITLES.get(scheme, scheme)}, {what}\n"
-        f"{trials} trials per curve, {results['controller']} controller, "
+        f"{model}{trials} trials per curve, {results['controller']} controller, "
         f"{float(results.get('duration_s', 0)):.0f} s simulated; bands: 95 % CI of the mean"
     )
 
