@@ -144,7 +144,8 @@ def convergence(
             "dt_s": dt,
             "speed_x0": mean_ci95(v0),
             "speed_long": mean_ci95(vl),
-            "unstable": int(np.sum(res.gait.unstable)),
+            # a 3D batch (Gait3dResult) counts the trials MuJoCo had to reset
+            "unstable": int(np.sum(getattr(res.gait, "unstable", 0))),
             "cpu_s": time.process_time() - c0,
         }
         msg = (
