@@ -23,6 +23,34 @@ if TYPE_CHECKING:
     from conftest import Cli
 
 
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # as a shell starts `meeso bench &`
+
+
+def test_bench_started_as_a_background_job_still_stops_on_sigint(
+    tmp_path: Path, native_lib: str
+) -> None:
+    link = tmp_path / "ttyMEESO"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "meeso.cli.main", "bench", "--link", str(link), "--seed", "5"],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=_ignore_sigint,
+    )
+    try:
+        assert proc.stdout is not None
+        assert proc.stdout.readline().strip() == f"port={link}"
+        proc.send_signal(signal.SIGINT)
+        proc.communicate(timeout=10)
+        assert proc.returncode == 0
+        assert not link.exists(), "the bench left its link behind"
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait()
+
+
 def test_bench_process_with_control_socket(tmp_path: Path, native_lib: str) -> None:
     control = tmp_path / "ctl.sock"
     link = tmp_path / "ttyMEESO"

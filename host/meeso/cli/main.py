@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import logging
+import signal
 import sys
 from collections.abc import Sequence
 
@@ -74,6 +75,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         level=logging.DEBUG if args.verbose else logging.WARNING,
         format="meeso: %(message)s",
     )
+    # Ctrl-C (SIGINT) is how `stream`, `record` and `bench` are stopped, and they finish
+    # their files when it comes. A shell starts a background job (`meeso bench &`) with
+    # SIGINT ignored, and Python then never raises KeyboardInterrupt, so `kill -INT` from
+    # a script would leave the command running: take SIGINT back in every case.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     try:
         code: int = args.func(args)
         return code

@@ -420,10 +420,10 @@ def run_bench_process(
     if control:
         serve_control(bench, Path(control))
     signal.signal(signal.SIGTERM, lambda *_: bench._stop.set())
-    if announce:  # the first stdout line: scripts wait for it (spawn_bench_process)
-        text = json.dumps({"port": bench.port}) if json_out else f"port={bench.port}"
-        print(text, flush=True)
-    try:
+    try:  # from the announcement on, a Ctrl-C stops the bench cleanly (link removed)
+        if announce:  # the first stdout line: scripts wait for it (spawn_bench_process)
+            text = json.dumps({"port": bench.port}) if json_out else f"port={bench.port}"
+            print(text, flush=True)
         bench.run_forever()
     except KeyboardInterrupt:
         pass
