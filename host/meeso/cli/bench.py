@@ -405,7 +405,6 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
     m.add_argument("--hz", type=float, help="turning rate, Hz (0: hold still)")
     m.add_argument("--angle-deg", type=float, metavar="DEG", help="put the magnet at this angle")
     m.set_defaults(func=cmd_bench_magnet)
-    from ..contract import NATIVE_FAULTS
 
     f = bsub.add_parser(
         "fault",
@@ -415,7 +414,7 @@ def add_parsers(sub: argparse._SubParsersAction[Any], common: argparse.ArgumentP
         "faults force 0 V; loop_open, amp_gain and amp_offset change only what the output "
         "read-back measures, so `meeso selftest` fails.",
     )
-    f.add_argument("fault", choices=sorted(NATIVE_FAULTS), help="the fault")
+    f.add_argument("fault", choices=sorted(contract.NATIVE_FAULTS), help="the fault")
     f.add_argument("--clear", action="store_true", help="end the fault instead")
     f.set_defaults(func=cmd_bench_fault)
 
