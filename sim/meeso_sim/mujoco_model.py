@@ -164,9 +164,13 @@ def mjcf(
     lines: list[str] = []
     lines.append('<mujoco model="meeso_rig">')
     lines.append('  <compiler angle="radian" autolimits="true"/>')
+    if m3.convex_collider not in ("libccd", "native"):
+        raise ValueError(f"convex_collider {m3.convex_collider!r}: use 'libccd' or 'native'")
+    ccd = "disable" if m3.convex_collider == "libccd" else "enable"
     lines.append(
         f'  <option timestep="{dt:g}" integrator="discrete" cone="elliptic" '
-        f'impratio="{m3.impratio:g}" solver="Newton" gravity="{g}" {fluid}/>'
+        f'impratio="{m3.impratio:g}" solver="Newton" gravity="{g}" {fluid}>'
+        f'<flag nativeccd="{ccd}"/></option>'
     )
     lines.append('  <size memory="2M"/>')
     lines.append(

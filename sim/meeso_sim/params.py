@@ -213,8 +213,15 @@ class Model3dParams:
     solref_timeconst_s: float = 0.004
     solimp: tuple[float, float, float] = (0.95, 0.99, 0.0001)  # [S] MuJoCo docs, width 0.1 mm
     impratio: float = 10.0  # [S] MuJoCo docs: elliptic cones with a large impratio against creep
-    # [A] chosen for cost (the 10 min sweep budget). Halving it passes the 2 % check within its
-    # statistics, but the ladder below 0.5 ms is NOT converged (docs/simulation.md §8.2)
+    # Which of MuJoCo's convex colliders makes the feet's (cylinder on trough box) contacts:
+    # "libccd" or "native" (MuJoCo's default). The native one makes a single contact whose point
+    # on a foot's rim jumps from step to step: a step-size-dependent shaking that moved the
+    # robot faster the coarser the step (40 % per halving below 0.5 ms); libccd's contact
+    # converges (docs/simulation.md §8.2) [S] MuJoCo issues #13 and #420: cylinder-box
+    # contacts are noisy
+    convex_collider: str = "libccd"
+    # [S] the convergence ladder (docs/simulation.md §8.2): halving 2 ms changes the speed at
+    # x = 0 by +1 %, and the two halvings after that by less than 1 % each
     dt_s: float = 0.002
     # medium "paper": the paper's WEBOTS model (buoyancy, no viscous water, no tether) [P §5];
     # "rig": MuJoCo's inertia-box water drag (rho, mu of water [S]) and the tether's drag.

@@ -198,10 +198,11 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
 def test_halving_the_time_step_changes_the_speed_at_x0_by_less_than_2_percent() -> None:
     """The gait is irregular from turn to turn (stick-slip), so this is a statistical check on
     the sweeps' metric (mean speed over the three turns after x = 0): the same 24 trials (seed,
-    pose errors, start, friction) at dt and dt/2, so the trial-to-trial spread cancels in the
-    per-trial differences; the change must be below 2 % plus two of their standard errors
-    (~2 % here). docs/simulation.md §8.2 has the whole ladder, which is not converged below
-    1 ms."""
+    pose errors, start, friction) at dt, dt/2 and dt/8, so the trial-to-trial spread cancels in
+    the per-trial differences. Halving dt must change the speed by less than 2 % plus two of
+    their standard errors (~1-2 % here), and so must three halvings: a step that passes one
+    halving but drifts under the next ones (as MuJoCo's native cylinder collider made the
+    model do, docs/simulation.md §8.2) is not converged."""
 
     def speeds(dt: float) -> np.ndarray:
         p = dc.replace(DEFAULT, model3d=dc.replace(DEFAULT.model3d, dt_s=dt))
@@ -211,6 +212,8 @@ def test_halving_the_time_step_changes_the_speed_at_x0_by_less_than_2_percent() 
         return speed_at_x0(res.gait.t_s, res.gait.x_mm)
 
     dt = DEFAULT.model3d.dt_s
-    change, se, n = paired_change(speeds(dt), speeds(dt / 2))
-    assert n >= 22  # (almost) every trial crossed x = 0 and ran three turns beyond
-    assert abs(change) < 0.02 + 2 * se, (change, se)
+    coarse = speeds(dt)
+    for fine_dt in (dt / 2, dt / 8):
+        change, se, n = paired_change(coarse, speeds(fine_dt))
+        assert n >= 22  # (almost) every trial crossed x = 0 and ran three turns beyond
+        assert abs(change) < 0.02 + 2 * se, (fine_dt, change, se)
