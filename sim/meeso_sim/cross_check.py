@@ -88,24 +88,30 @@ def _gait_figure(traces: dict[str, Any], path: Path) -> None:
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from meeso.notebook_figures import legend_outside
 
-    fig, axes = plt.subplots(2, 3, figsize=(11.0, 5.2), dpi=100, sharex=True)
+    fig, axes = plt.subplots(2, 3, figsize=(12.0, 5.6), dpi=100, sharex=True, layout="constrained")
     for col, (label, per_model) in enumerate(traces.items()):
         for model, (t, pr, pf, xr, xf) in per_model.items():
             ls = "-" if model == "3d" else "--"
+            name = "3D" if model == "3d" else "reduced"
             a1, a2 = axes[0, col], axes[1, col]
-            a1.plot(t, pr, "r" + ls, lw=1.2, label=f"rear, {model}")
-            a1.plot(t, pf, "b" + ls, lw=1.2, label=f"front, {model}")
-            a2.plot(t, xr - xr[0], "r" + ls, lw=1.2, label=f"rear, {model}")
-            a2.plot(t, xf - xf[0], "b" + ls, lw=1.2, label=f"front, {model}")
+            a1.plot(t, pr, "r" + ls, lw=1.2, label=f"rear foot, {name}")
+            a1.plot(t, pf, "b" + ls, lw=1.2, label=f"front foot, {name}")
+            a2.plot(t, xr - xr[0], "r" + ls, lw=1.2)
+            a2.plot(t, xf - xf[0], "b" + ls, lw=1.2)
         axes[0, col].set_title(label, fontsize=9)
-        axes[1, col].set_xlabel("magnet turns")
+        axes[1, col].set_xlabel("time (s) = magnet turns")
     axes[0, 0].set_ylabel("foot pitch (rad)")
-    axes[1, 0].set_ylabel("foot travel (mm)")
-    axes[0, 0].legend(fontsize=6, ncol=2)
+    axes[1, 0].set_ylabel("foot centre travel (mm)")
+    legend_outside(axes[0, -1], fontsize=8)
     for ax in axes.flat:
         ax.grid(alpha=0.3)
-    fig.tight_layout()
+    fig.suptitle(
+        "Reduced (dashed) vs 3D (solid) model: foot pitches and travel, trial 1 of each "
+        "(paired), medium paper, t = 3-5 s (the 4th and 5th turn)",
+        fontsize=10,
+    )
     fig.savefig(path)
     plt.close(fig)
 

@@ -47,7 +47,8 @@ class FootParams:
     buoyancy: bool = True  # [P §1] the rig is submerged in water
 
     # Damping of a foot's pitch (water, the strip's internal losses), N·m per rad/s [A]:
-    # about critical for the pitch mode (I·omega with omega ~ 80 rad/s).
+    # about critical for the pitch mode (I·omega with omega ~ 80 rad/s). With the cubic strip
+    # the DC cross-check against the 3D model would choose 4e-6 (docs/simulation.md §3).
     pitch_damping_n_m_s: float = 1e-5
 
     @property
@@ -84,9 +85,11 @@ class BodyParams:
 
     length_m: float = 25e-3  # [A] gait-numbers §8 default L_b
     ei_n_m2: float = 2.0e-6  # [CAL] bending stiffness; must exceed the gravity fold limit (§sim)
-    # Side-view shape of the strip between the clamps for given end slopes: "sine" (half-
-    # and full-sine, the shapes of a strip compressed beyond its Euler load, as the feet's
-    # repulsion does) or "cubic" (no axial load; an arc for symmetric slopes) [A][CAL]
+    # Side-view shape of the strip between the clamps for given end slopes: "arc_sine" (the
+    # arc for the arch part, the full sine for the S part), "cubic" (the exact small-deflection
+    # shape under end moments and end shear with no load along the strip, the arc for the
+    # arch part: its S stiffness is 6/pi² = 0.61 of the sine's; the 3D model's pitches before
+    # the snap-through match it, docs/simulation.md §9) or "sine" (half- and full-sine) [A]
     strip_shape: str = "arc_sine"
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
