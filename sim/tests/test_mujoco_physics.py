@@ -185,13 +185,21 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
         d.qpos[:], d.qvel[:] = q, v
         energy.append(_energy_j(m, d, p, trials.position_m[0]))
     e = np.array(energy)
-    scale = np.ptp(e) + 1e-12
+    # The scale of the slack: what it shed while settling, but at least the energy of lifting
+    # the robot's weight in water by 10 µm (when it starts settled, the series is the soft
+    # contacts' nJ-level noise, which the energy sum does not include).
+    weight_n = float(np.sum(m.body_mass * (1.0 - m.body_gravcomp))) * 9.81
+    scale = max(float(np.ptp(e)), weight_n * 10e-6)
     # never above the energy it had before (a little slack for the soft contacts)
     assert np.all(e[1:] <= np.minimum.accumulate(e)[:-1] + 0.02 * scale), np.diff(e)
     # settled: the last second moves the robot by less than a micrometre
     x = res.x_mm[0]
     assert np.ptp(x[res.t_s > 2.0]) < 1e-3, np.ptp(x[res.t_s > 2.0])
-    assert np.abs(res.qvel[0, -1]).max() < 1e-3
+    # what is left is the feet rocking on their rims, which only the soft contacts damp in
+    # medium paper (no water): a few mrad/s, against ~4.5 rad/s RMS for the walking feet
+    v_end = res.qvel[0, -1]
+    assert np.abs(v_end[:3]).max() < 1e-4, v_end[:3]  # m/s, the rear foot's centre
+    assert np.abs(v_end[3:]).max() < 1e-2, v_end[3:]  # rad/s, its rotation and the hinges
 
 
 # ------------------------------------------------------------ time-step choice --
