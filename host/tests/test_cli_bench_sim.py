@@ -104,7 +104,12 @@ def test_bench_process_with_control_socket(tmp_path: Path, native_lib: str) -> N
         ctl.close()
     finally:
         proc.send_signal(signal.SIGINT)
-        proc.communicate(timeout=10)
+        try:
+            proc.communicate(timeout=10)
+        finally:  # a bench that ignores SIGINT must not outlive the test
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
     assert proc.returncode == 0
     assert not link.exists()  # the stable symlink is removed on exit
 
