@@ -9,41 +9,16 @@
 #include "i2c_emul_bus.h"
 #include "mlx90393_emul.h"
 #include "mlx90393_regs.h"
+#include "test_mlx90393_rig.h"
 
 namespace meeso {
 namespace {
 
 using namespace mlx;
 
-struct Chip {
-  I2cEmulBus bus{nullptr};
-  Mlx90393Emul emul;
-  I2cStatus last = I2cStatus::kOk;
-  explicit Chip(uint64_t seed = 7) : emul(seed) { bus.attach(0x0C, &emul); }
+struct Chip : testing_mlx::HandChip {
+  explicit Chip(uint64_t seed = 7) : HandChip(seed) {}
 
-  // One command; returns the status byte, data bytes into *data.
-  uint8_t cmd(uint64_t t_us, const uint8_t* tx, uint8_t tx_len, uint8_t* data = nullptr,
-              uint8_t n = 0) {
-    bus.sync_us(t_us);
-    uint8_t rx[9] = {0};
-    last = bus.transfer(0x0C, tx, tx_len, rx, static_cast<uint8_t>(1 + n));
-    for (uint8_t i = 0; i < n; ++i) data[i] = rx[1 + i];
-    return rx[0];
-  }
-  uint8_t one(uint64_t t_us, uint8_t c, uint8_t* data = nullptr, uint8_t n = 0) {
-    return cmd(t_us, &c, 1, data, n);
-  }
-  uint8_t wr(uint64_t t_us, uint8_t reg, uint16_t v) {
-    const uint8_t tx[4] = {kCmdWr, static_cast<uint8_t>(v >> 8), static_cast<uint8_t>(v), reg_addr_byte(reg)};
-    return cmd(t_us, tx, 4);
-  }
-  uint8_t rr(uint64_t t_us, uint8_t reg, uint16_t* v) {
-    const uint8_t tx[2] = {kCmdRr, reg_addr_byte(reg)};
-    uint8_t d[2] = {0, 0};
-    const uint8_t st = cmd(t_us, tx, 2, d, 2);
-    *v = static_cast<uint16_t>((d[0] << 8) | d[1]);
-    return st;
-  }
   // Configure OSR 0 / DIG_FILT 2 with the given gain/res.
   void setup(uint8_t gain, uint8_t res) {
     one(0, kCmdNop);
