@@ -219,12 +219,12 @@ class Model3dParams:
     # Which of MuJoCo's convex colliders makes the feet's (cylinder on trough box) contacts:
     # "libccd" or "native" (MuJoCo's default). The native one makes a single contact whose point
     # on a foot's rim jumps from step to step: a step-size-dependent shaking that moved the
-    # robot faster the coarser the step (40 % per halving below 0.5 ms); libccd's contact
-    # converges (docs/simulation.md §8.2) [S] MuJoCo issues #13 and #420: cylinder-box
-    # contacts are noisy
+    # robot faster the coarser the step (16 % and 43 % at the halvings below 0.5 ms); libccd's
+    # contact converges (docs/simulation.md §8.2) [S] MuJoCo issues #13 and #420:
+    # cylinder-box contacts are noisy
     convex_collider: str = "libccd"
     # [S] the convergence ladder (docs/simulation.md §8.2): halving 2 ms changes the speed at
-    # x = 0 by +1 %, and the two halvings after that by less than 1 % each
+    # x = 0 by +1 %, and the two halvings after that by less than 2 % each
     dt_s: float = 0.002
     # medium "paper": the paper's WEBOTS model (buoyancy, no viscous water, no tether) [P §5];
     # "rig": MuJoCo's inertia-box water drag (rho, mu of water [S]) and the tether's drag.

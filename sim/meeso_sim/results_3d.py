@@ -14,17 +14,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from .experiments import ScenarioSpec, sweep, table1
-from .figures import plot_sweep
-
-
-def replot(results_json: Path, out_png: Path) -> Path:
-    """Redraw a sweep's figure from its results.json (the figure style, not the run, changed)."""
-    import json
-
-    res = json.loads(results_json.read_text())
-    specs = [ScenarioSpec(r["scheme"], r["value_v"], r["phase_deg"]) for r in res["scenarios"]]
-    return plot_sweep(res, specs, out_png)
+from .experiments import sweep, table1
 
 
 def _pct(rows: list[dict[str, Any]], ref: float) -> list[str]:
