@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
+from .. import contract
 from ..errors import UsageError
 from .common import EXIT_DEVICE, EXIT_OK, Progress, connect, emit
 
@@ -53,8 +54,8 @@ def _levels(text: str) -> int:
 
 def _span(text: str) -> float:
     v = float(text)
-    if not 0.0 < v <= 3.0:
-        raise argparse.ArgumentTypeError("the span must be in (0, 3] V")
+    if not 0.0 < v <= contract.HARD_LIMIT_V:
+        raise argparse.ArgumentTypeError(f"the span must be in (0, {contract.HARD_LIMIT_V:g}] V")
     return v
 
 

@@ -22,6 +22,7 @@ from typing import Any
 from .. import contract
 from ..device.rig import Rig
 from ..errors import MeesoError, UnknownNameError
+from .csvlog import OutputCalibration
 
 Progress = Callable[[str], None]
 
@@ -106,13 +107,14 @@ def fit_line(x: list[float], y: list[float]) -> tuple[float, float]:
     return gain, my - gain * mx
 
 
-def _calibration(rig: Rig) -> Callable[[int], float]:
-    ca, va, cb, vb = (
-        float(rig.get(n))
-        for n in ("out.cal_code_a", "out.cal_volts_a", "out.cal_code_b", "out.cal_volts_b")
+def _calibration(rig: Rig) -> OutputCalibration:
+    """The board's output calibration now (each value read, so a missing one is an error)."""
+    return OutputCalibration(
+        code_a=int(rig.get("out.cal_code_a")),
+        volts_a=float(rig.get("out.cal_volts_a")),
+        code_b=int(rig.get("out.cal_code_b")),
+        volts_b=float(rig.get("out.cal_volts_b")),
     )
-    slope = (vb - va) / (cb - ca)
-    return lambda code: va + (code - ca) * slope
 
 
 def read_loopback(rig: Rig, *, after_tick: int, blocks: int = 2, timeout_s: float = 3.0) -> float:
@@ -158,7 +160,7 @@ def selftest(
     the output calibration. Leaves the output OFF. Drives up to 3 V: the IPMC must be
     disconnected or replaced by a dummy load."""
     levels = levels_v(steps, span_v)
-    volts_for = _calibration(rig)
+    cal = _calibration(rig)
     points: list[tuple[float, int, float, float]] = []
     try:
         for i, v in enumerate(levels):
@@ -173,7 +175,7 @@ def selftest(
                 )
             if st.mode != "dc":
                 raise SelftestError(f"the device left DC (mode {st.mode}): host timeout?")
-            points.append((v, st.dac_code, volts_for(st.dac_code), measured))
+            points.append((v, st.dac_code, cal.volts(st.dac_code), measured))
             progress(f"level {i + 1}/{steps}: dc {v:+.2f} V -> read back {measured:+.4f} V")
     finally:
         rig.off()
