@@ -2,6 +2,7 @@
 
 #include "loopback.h"
 #include "meeso_native.h"
+#include "splitmix64.h"
 
 namespace meeso {
 
@@ -34,15 +35,11 @@ float LoopbackEmul::terminal_v() const {
 }
 
 float LoopbackEmul::noise_lsb_() {
-  // splitmix64 draws; the sum of four uniforms is close enough to Gaussian
-  // (variance 4/12 per unit width, scaled to kNoiseLsb RMS).
+  // The sum of four uniforms is close enough to Gaussian (variance 4/12 per
+  // unit width, scaled to kNoiseLsb RMS).
   float s = 0.0f;
   for (int i = 0; i < 4; ++i) {
-    rng_ += 0x9E3779B97F4A7C15ull;
-    uint64_t z = rng_;
-    z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-    z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-    z ^= z >> 31;
+    const uint64_t z = splitmix64_next(&rng_);
     s += static_cast<float>(z >> 40) * (1.0f / 16777216.0f) - 0.5f;
   }
   return s * kNoiseLsb * 1.7320508f;  // sqrt(3): 4 uniforms have RMS 1/sqrt(3)

@@ -1,5 +1,7 @@
 #include "mlx90393_emul.h"
 
+#include "splitmix64.h"
+
 namespace meeso {
 
 namespace {
@@ -132,14 +134,7 @@ void Mlx90393Emul::field_at_ns(uint64_t t_ns, float* b3) {
   for (uint8_t k = 0; k < 3; ++k) b3[k] = p->b[k];
 }
 
-uint64_t Mlx90393Emul::next_random() {
-  // splitmix64: tiny, well mixed, integer-only.
-  rng_ += 0x9E3779B97F4A7C15ull;
-  uint64_t z = rng_;
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  return z ^ (z >> 31);
-}
+uint64_t Mlx90393Emul::next_random() { return splitmix64_next(&rng_); }
 
 float Mlx90393Emul::gaussian() {
   // Irwin-Hall: the sum of 12 uniforms has unit variance and is close to
