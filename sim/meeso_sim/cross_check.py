@@ -4,7 +4,8 @@ The same scenarios through both models, trials paired (same seeds, actuator pose
 start positions and foot friction draws): the DC sweep and the sine and square laws at four
 phases (medium paper, Fig. 4 is the paper's simulation), and Table 1's three methods (medium
 rig, the experiment's; ideal controller, the DELAY law on the true sensor signal). Prints a
-markdown table of docs/simulation.md §9 and writes DIR/cross_check.json and
+markdown table of docs/simulation.md §9, the two models' order of the eight periodic laws pair
+by pair (paired differences, ranking.py), and writes DIR/cross_check.json and
 DIR/cross_check_gait.png (both models' foot pitches and positions over two turns).
 
 The 3D runs are the expensive part: --trials-3d and --duration-3d keep them small on a busy
@@ -26,6 +27,7 @@ from .batch import run_batch
 from .controllers import LawSpec
 from .metrics import crossing_times, mean_ci95, speed_at_x0
 from .params import DEFAULT, SimParams
+from .ranking import compare, report
 
 PHASES_DEG = (0.0, 90.0, 180.0, 270.0)
 DC_V = (-3.0, -2.0, -1.0, 0.0, 1.0, 2.0, 3.0)
@@ -74,8 +76,11 @@ def _run(
     for (name, _), sl in zip(laws, res.slices, strict=True):
         x = g.x_mm[sl]
         t0 = crossing_times(g.t_s, x, 0.0)
+        v0 = speed_at_x0(g.t_s, x)
         out[name] = {
-            "speed_x0_mm_s": mean_ci95(speed_at_x0(g.t_s, x)),
+            "speed_x0_mm_s": mean_ci95(v0),
+            # per trial (None: never crossed, or the trial was lost), for paired comparisons
+            "speed_x0_trials_mm_s": [float(v) if np.isfinite(v) else None for v in v0],
             "time_to_mm": {
                 f"{d:g}": mean_ci95(crossing_times(g.t_s, x, d) - t0) for d in DISTANCES_MM
             },
@@ -170,6 +175,17 @@ def table(res: dict[str, dict[str, Any]], meta: dict[str, Any]) -> str:
     return "\n".join(lines)
 
 
+def periodic_ranking(res: dict[str, dict[str, Any]]) -> str:
+    """Both models' order of the eight periodic laws, pair by pair (ranking.py)."""
+    names = [name for name, law in paper_laws() if law.mode != "dc"]
+
+    def speeds(model: str) -> dict[str, np.ndarray]:
+        rows = res[model]["paper"]
+        return {k: np.array(rows[k]["speed_x0_trials_mm_s"], dtype=float) for k in names}
+
+    return report(compare(speeds("3d"), speeds("reduced")))
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--out", type=Path, required=True)
@@ -210,6 +226,8 @@ def main(argv: list[str] | None = None) -> int:
     (args.out / "cross_check.json").write_text(json.dumps({"meta": meta, "results": res}, indent=2))
     _gait_figure(traces, args.out / "cross_check_gait.png")
     print(table(res, meta))
+    print()
+    print(periodic_ranking(res))
     return 0
 
 
