@@ -52,3 +52,16 @@ def test_a_pair_the_candidate_cannot_tell_apart_is_missed() -> None:
 def test_the_scenario_sets_must_match() -> None:
     with pytest.raises(ValueError, match="scenarios differ"):
         compare(_models(1.0, 0.0), {"a": BASE, "b": BASE})
+
+
+def test_cross_check_ranks_the_eight_periodic_laws_from_the_per_trial_speeds() -> None:
+    from meeso_sim.cross_check import paper_laws, periodic_ranking
+
+    names = [n for n, law in paper_laws() if law.mode != "dc"]
+    assert len(names) == 8
+    rows = {n: {"speed_x0_trials_mm_s": list(BASE + i + WOBBLE)} for i, n in enumerate(names)}
+    flipped = {n: {"speed_x0_trials_mm_s": list(BASE - i)} for i, n in enumerate(names)}
+    same = periodic_ranking({"3d": {"paper": rows}, "reduced": {"paper": rows}})
+    assert same.endswith("same order: yes") and "opposite: 0" in same
+    other = periodic_ranking({"3d": {"paper": rows}, "reduced": {"paper": flipped}})
+    assert "opposite: 28" in other and other.endswith("same order: no")
