@@ -18,6 +18,8 @@ import numpy as np
 import numpy.typing as npt
 from scipy import stats
 
+from .metrics import mean_ci95
+
 Array = npt.NDArray[np.float64]
 
 
@@ -58,13 +60,14 @@ class RankComparison:
 
 
 def paired_difference(a: Array, b: Array) -> PairDiff:
-    a, b = np.asarray(a, float), np.asarray(b, float)
-    ok = np.isfinite(a) & np.isfinite(b)
-    d = a[ok] - b[ok]
-    if len(d) < 2:
-        return PairDiff(float(d.mean()) if len(d) else float("nan"), float("inf"), len(d))
-    half = float(stats.t.ppf(0.975, len(d) - 1) * d.std(ddof=1) / np.sqrt(len(d)))
-    return PairDiff(float(d.mean()), half, len(d))
+    """a - b trial by trial (a trial lost in either is left out: NaN - x is NaN)."""
+    st = mean_ci95(np.asarray(a, float) - np.asarray(b, float))
+    mean, half = st["mean"], st["ci95"]
+    return PairDiff(
+        float("nan") if mean is None else float(mean),
+        float("inf") if half is None else float(half),
+        int(st["n"] or 0),
+    )
 
 
 def _pairs(speeds: Mapping[str, Array], names: tuple[str, ...]) -> dict[tuple[str, str], PairDiff]:
