@@ -25,7 +25,7 @@ from .metrics import speed_at_x0
 from .params import DEFAULT, SimParams
 
 HEIGHTS_M = (0.18, 0.20, 0.22, 0.24, 0.26)
-TETHER_N_S_M = (0.1, 0.2, 0.3, 0.5)
+TETHER_N_S_M = (0.1, 0.2, 0.25, 0.3, 0.5)
 DURATION_S = 15.0
 
 

@@ -26,10 +26,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from dataclasses import fields as dc_fields
 
 import numpy as np
 import numpy.typing as npt
 
+from .gait_coupled import run_coupled
 from .magnet import MagnetTrials, dipole_direction
 from .params import DEFAULT, MU0, SimParams
 
@@ -112,6 +114,10 @@ class Shape:
     low1_z: Array  # heights of the clamps' lower outer edges (the floor must stay below)
     low2_z: Array
 
+    def column(self, i: int) -> Shape:
+        """The shape of column i of (n, k) pitch arrays."""
+        return Shape(*(getattr(self, f.name)[:, i] for f in dc_fields(self)))
+
 
 class Geometry:
     """Kinematics of the feet, clamps and strip (all lengths in m), as the 3D model's.
@@ -151,9 +157,20 @@ class Geometry:
             # full sine for the S mode
             self.k_arch, self.k_s = 0.5, np.pi**2 / 4
             self.q_arch, self.q_s = 0.25, 1.5 / 4
-        else:  # the cubic with those end slopes (exact arc when e = 0): (2EI/L)(a² + 3e²)
+        elif p.body.strip_shape == "cubic":
+            # the cubic with those end slopes (exact arc when e = 0): (2EI/L)(a² + 3e²)
             self.k_arch, self.k_s = 0.5, 1.5
             self.q_arch, self.q_s = 0.25, 0.15
+        elif p.body.strip_shape == "arc_blend":
+            # the arc for the arch mode; the S mode's stiffness and shortening between the
+            # full sine's (share 0) and the cubic's (share 1), body.strip_s_cubic_share
+            f = p.body.strip_s_cubic_share
+            self.k_arch, self.k_s = 0.5, (1.0 - f) * np.pi**2 / 4 + f * 1.5
+            self.q_arch, self.q_s = 0.25, (1.0 - f) * 1.5 / 4 + f * 0.15
+        else:
+            raise ValueError(
+                f"strip_shape {p.body.strip_shape!r}: use arc_blend, arc_sine, cubic or sine"
+            )
         # The trough (half-cylinder of radius Rt, docs/simulation.md §1): a foot pitched
         # beyond th_c = atan(w/R), w = sqrt(Rt² - R²), no longer stands on its bottom
         # corner but on two points of its face edge up the trough's sides. Its centre then
@@ -200,7 +217,8 @@ class Geometry:
         a = np.abs(th)
         off = -self.rho * a - (self.r - self.rho) * np.sin(a) + self.flat * (np.cos(a) - 1)
         if self.trough:
-            at = np.maximum(a, self.th_c)
+            # (a foot tipped past its face, a > 3 rad, is outside the model: kept finite)
+            at = np.clip(a, self.th_c, 3.0)
             prim = self.w * (np.log(np.tan(0.5 * at)) + np.cos(at)) - 0.5 * self.t * np.cos(at)
             off = np.where(a > self.th_c, self.off_c - (prim - self.prim_c), off)
         return sg * off
@@ -280,6 +298,12 @@ class GaitModel:
         strip = m3.strip_density_kg_m3 * params.body.length_m * m3.strip_width_m
         strip *= m3.strip_thickness_m
         self.slide_mass_kg = params.foot.mass_kg + clamp + 0.5 * strip
+        # a foot's pitch inertia about its own centre: the ring about a diameter and its
+        # clamp, a box whose centre is t/2 + clamp_length/2 out along the axis [C]
+        arm = 0.5 * params.foot.thickness_m + 0.5 * m3.clamp_length_m
+        box = (m3.clamp_length_m**2 + m3.clamp_height_m**2) / 12.0
+        clamp_i = clamp * (arm**2 + m3.strip_z_m**2 + box)
+        self.pitch_inertia_cm_kg_m2 = params.foot.pitch_inertia_cm_kg_m2 + clamp_i
         self.geo = Geometry(params)
         self.m = params.foot.moment_am2
         self.w = params.foot.weight_n
@@ -288,13 +312,21 @@ class GaitModel:
 
     # ------------------------------------------------------------- energy --
     def energy(
-        self, th1: Array, th2: Array, x: Array, m_a: Array, r_a: Array, moment: Array
+        self,
+        th1: Array,
+        th2: Array,
+        x: Array,
+        m_a: Array,
+        r_a: Array,
+        moment: Array,
+        sh: Shape | None = None,
     ) -> Array:
         """Potential energy (J); th1, th2, x, moment broadcast together, m_a/r_a end in a
         3-vector. moment is the IPMC's M = m0·V: equal and opposite end moments on the strip
-        (the paper's Fig. 3b), > 0 arches it."""
+        (the paper's Fig. 3b), > 0 arches it. sh: geo.shape(th1, th2), if already computed."""
         g = self.geo
-        sh = g.shape(th1, th2)
+        if sh is None:
+            sh = g.shape(th1, th2)
         b1, b2 = sh.b1, sh.b2
         a, e = b1 - b2, b1 + b2  # twice the arch and the S end slopes
         u = self.ei / g.lb * (g.k_arch * a * a + g.k_s * e * e) + moment * (b2 - b1)
@@ -543,6 +575,8 @@ class GaitModel:
         scat = np.clip(1.0 + fr.scatter * friction_scatter, 0.5, 1.5)
         mus, muk = fr.mu_static * scat, fr.mu_kinetic * scat
         geo = self.geo
+        if p.foot_dynamics not in ("coupled", "rolling"):
+            raise ValueError(f"foot_dynamics {p.foot_dynamics!r}: use 'coupled' or 'rolling'")
         iters = p.newton_iters
         # pitch inertia of a foot about its floor contact; the body's losses damp the pitch
         # velocity carried into the next step (implicit Euler on th'' = -dU/dth / I)
@@ -559,6 +593,30 @@ class GaitModel:
                 pos = pos + rng.normal(0.0, trials.jitter_pos_m, (n, 3))
             m_a = p.actuator.moment_am2 * dipole_direction(ang, trials.tilt_rad)
             return m_a, pos
+
+        if p.foot_dynamics == "coupled":
+
+            def record(
+                k: int, rows: npt.NDArray[np.intp], th: Array, x: Array, n1: Array, n2: Array
+            ) -> None:
+                for key, val in (("x", x), ("t1", th[:, 0]), ("t2", th[:, 1]), ("n1", n1)):
+                    outs[key][rows, k] = val
+                outs["n2"][rows, k] = n2
+
+            last = run_coupled(
+                self, t_s, magnet_angle_rad, moment_n_m, trials, start_x_m, rng, mus,
+                stop_x_mm, on_step, actuator, record,
+            )  # fmt: skip
+            # a robot past stop_x_mm was no longer stepped: it holds its last state
+            for val in outs.values():
+                done = np.isnan(val[:, :last])
+                src = np.where(done, 0, np.arange(last)[None, :])
+                np.maximum.accumulate(src, axis=1, out=src)
+                val[:, :last] = np.take_along_axis(val[:, :last], src, axis=1)
+            dx = geo.shape(outs["t1"][:, :last], outs["t2"][:, :last]).dx
+            outs["x1"][:, :last] = outs["x"][:, :last] - 0.5 * dx
+            outs["x2"][:, :last] = outs["x"][:, :last] + 0.5 * dx
+            return self._result(t_s, outs, last)
 
         x = np.asarray(start_x_m, dtype=float).copy()
         m_a, r_a = actuator(0)
@@ -614,6 +672,11 @@ class GaitModel:
                 if stop_x_mm is not None and np.all(x * 1e3 > stop_x_mm):
                     last = k + 1
                     break
+        return self._result(t_s, outs, last)
+
+    @staticmethod
+    def _result(t_s: Array, outs: dict[str, Array], last: int) -> GaitResult:
+        n = outs["x"].shape[0]
         sl = slice(0, last)
         o = {k: v[:, sl] for k, v in outs.items()}
         return GaitResult(

@@ -12,7 +12,7 @@ All values are frozen dataclasses; use dataclasses.replace() for variants.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 MU0 = 4e-7 * math.pi  # T·m/A, [P Eq. 1]
 G_M_S2 = 9.81
@@ -37,19 +37,21 @@ class FootParams:
     od_m: float = 12.7e-3  # [M] K&J R842 part-number decoding
     id_m: float = 6.35e-3  # [M]
     thickness_m: float = 3.175e-3  # [M]
-    # The silicone wrap rounds the foot's bottom edge: it rolls on an arc of this radius in
-    # side view (t/2 = fully rounded). A sharp-edged base (0) would make the feet stick flat
-    # until a threshold torque, a kink the reduced model handles badly [A].
-    base_radius_m: float = 0.4e-3
+    # The foot's bottom edge in side view: it rolls on an arc of this radius (t/2 = fully
+    # rounded). 0 = a sharp edge, the 3D model's cylinder [C]; the rolling stepper needed
+    # 0.4 mm (its feet stuck flat on a sharp edge), the coupled one does not
+    # (docs/simulation.md §3).
+    base_radius_m: float = 0.0
     br_t: float = 1.45  # [S] N52 remanence tables, 1.42-1.48 T
     density_kg_m3: float = 7500.0  # [S] NdFeB
     silicone_mass_kg: float = 0.0  # [A] the silicone wrap's buoyant weight is neglected
     buoyancy: bool = True  # [P §1] the rig is submerged in water
 
-    # Damping of a foot's pitch (water, the strip's internal losses), N·m per rad/s [A]:
-    # about critical for the pitch mode (I·omega with omega ~ 80 rad/s). With the cubic strip
-    # the DC cross-check against the 3D model would choose 4e-6 (docs/simulation.md §3).
-    pitch_damping_n_m_s: float = 1e-5
+    # Damping of a foot's pitch (the strip's internal losses), N·m per rad/s [CAL]: chosen
+    # with body.strip_s_cubic_share on the DC sweep against the 3D model, whose feet have no
+    # damping but their contacts' (docs/simulation.md §3); about a fifth of critical for the
+    # pitch mode. The rolling stepper used 1e-5.
+    pitch_damping_n_m_s: float = 2e-6
 
     @property
     def radius_m(self) -> float:
@@ -66,6 +68,12 @@ class FootParams:
         ro, ri, t = self.od_m / 2, self.id_m / 2, self.thickness_m
         m = self.mass_kg
         return m * (3 * (ro**2 + ri**2) + t**2) / 12.0 + m * ro**2
+
+    @property
+    def pitch_inertia_cm_kg_m2(self) -> float:
+        """[C] The ring's inertia about a diameter through its centre."""
+        ro, ri, t = self.od_m / 2, self.id_m / 2, self.thickness_m
+        return self.mass_kg * (3 * (ro**2 + ri**2) + t**2) / 12.0
 
     @property
     def moment_am2(self) -> float:  # [C] 0.348 A·m² at 1.45 T
@@ -90,7 +98,12 @@ class BodyParams:
     # shape under end moments and end shear with no load along the strip, the arc for the
     # arch part: its S stiffness is 6/pi² = 0.61 of the sine's; the 3D model's pitches before
     # the snap-through match it, docs/simulation.md §9) or "sine" (half- and full-sine) [A]
-    strip_shape: str = "arc_sine"
+    strip_shape: str = "arc_blend"
+    # arc_blend: the S mode's share of the cubic (1) against the full sine (0) [CAL], chosen
+    # with foot.pitch_damping_n_m_s on the DC sweep against the 3D model (docs/simulation.md
+    # §3); the pure cubic lets the coupled model fold into an S at +3 V, which the 3D robot
+    # does not do
+    strip_s_cubic_share: float = 0.8
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
     m0_unit: str = "N_mm_per_V"  # [C] the unit reading; "nN_m_per_V" = literal print
@@ -131,7 +144,7 @@ class FrictionParams:
     # The reduced model's lumped drag of the tether on the rear foot in the rig medium,
     # N per m/s [CAL]: chosen for the experiment's ~2 mm step per turn with the IPMC off
     # (docs/simulation.md §3); the 3D model has its own (model3d.tether_drag_n_s_m).
-    tether_drag_n_s_m: float = 0.3
+    tether_drag_n_s_m: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -246,7 +259,15 @@ class SimParams:
     ipmc: IpmcParams = field(default_factory=IpmcParams)
     stage: StageParams = field(default_factory=StageParams)
     sensor: SensorParams = field(default_factory=SensorParams)
-    dt_gait_s: float = 0.005  # [A] quasi-static step, 1/200 of a 1 Hz turn (gait-numbers §8)
+    # [A] by the convergence check: halving it changes the speed at x = 0 by < 2 %
+    # (docs/simulation.md §3); a multiple of the 1 ms control tick
+    dt_gait_s: float = 0.003
+    # the reduced model's stepper (docs/simulation.md §1): "coupled", the pitches and the
+    # position in one implicit step with Coulomb friction at each contact (a sliding foot
+    # spins about its centre, as the 3D model's do), or "rolling", the previous revision's
+    # (each foot pitches about its contact; the anchors' slides picked from stick/slip
+    # candidates afterwards; with shape_friction) [A]
+    foot_dynamics: str = "coupled"
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1
@@ -267,6 +288,20 @@ class SimParams:
 
 
 DEFAULT = SimParams()
+
+
+def rolling_model(p: SimParams = DEFAULT) -> SimParams:
+    """The previous revision's reduced model, for comparison (docs/simulation.md §3, §9): the
+    rolling stepper with its own calibration (0.4 mm base radius, pitch damping 1e-5, the
+    arc + full-sine strip, a 5 ms step, tether drag 0.3 N·s/m)."""
+    return replace(
+        p,
+        foot_dynamics="rolling",
+        dt_gait_s=0.005,
+        foot=replace(p.foot, base_radius_m=0.4e-3, pitch_damping_n_m_s=1e-5),
+        body=replace(p.body, strip_shape="arc_sine"),
+        friction=replace(p.friction, tether_drag_n_s_m=0.3),
+    )
 
 
 def dimensionless(p: SimParams = DEFAULT) -> dict[str, float]:
