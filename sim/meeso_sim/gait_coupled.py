@@ -28,16 +28,45 @@ quasi-static balance at the end of the last step (GaitModel.normal_forces).
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import TYPE_CHECKING
+from typing import Any, Protocol
 
 import numpy as np
 import numpy.typing as npt
 
-if TYPE_CHECKING:
-    from .gait import GaitModel
-    from .magnet import MagnetTrials
+from .magnet import MagnetTrials
+from .params import SimParams
 
 Array = npt.NDArray[np.float64]
+
+
+class SteppedModel(Protocol):
+    """What the stepper needs of the reduced model (gait.GaitModel): its parameters, its
+    geometry, its masses and drags, its potential energy and its loads."""
+
+    p: SimParams
+    geo: Any  # gait.Geometry
+    slide_mass_kg: float
+    pitch_inertia_cm_kg_m2: float
+    drag_rear_n_s_m: float
+    drag_front_n_s_m: float
+
+    def energy(
+        self,
+        th1: Array,
+        th2: Array,
+        x: Array,
+        m_a: Array,
+        r_a: Array,
+        moment: Array,
+        sh: Any = None,
+    ) -> Array: ...
+
+    def settle(self, th: Array, x: Array, m_a: Array, r_a: Array, moment: Array) -> Array: ...
+
+    def normal_forces(
+        self, th: Array, x: Array, m_a: Array, r_a: Array, sh: Any = None
+    ) -> tuple[Array, Array, Array, Array]: ...
+
 
 FD_RAD = 2e-4  # finite-difference step for the pitch derivatives (as GaitModel's stencil)
 FD_X_M = 1e-5  # finite-difference step along X for the actuator's pull
@@ -101,7 +130,7 @@ def _derivative(f: Callable[[Array], Array], th: Array) -> Array:
 
 
 def run_coupled(
-    model: GaitModel,
+    model: SteppedModel,
     t_s: Array,
     magnet_angle_rad: Array,
     moment_n_m: Array,
