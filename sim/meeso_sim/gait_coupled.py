@@ -22,7 +22,7 @@ the medium's drag on the foot centres, l_i the slip of contact i per unit step (
 front foot, a sagging strip's middle) and c_i = mu_i N_i its friction capacity. The problem
 is convex; its dual is a box-constrained QP in the three friction forces, solved by projected
 Gauss-Seidel warm-started from the last step. The normal forces come from the robot's
-quasi-static balance at the end of the last step (GaitModel.normal_forces).
+quasi-static balance where the energy is expanded (GaitModel.normal_forces).
 """
 
 from __future__ import annotations
