@@ -1,25 +1,26 @@
-"""Reduced planar, quasi-static gait model: two magnet feet that pitch independently, joined
-by an elastic strip.
+"""Reduced planar gait model: two magnet feet that pitch independently, joined by an elastic
+strip.
 
 Coordinates (docs/simulation.md §1): x along the trough, z up, the trough's bottom line at
-z = 0 (a half-cylinder, params.trough; a flat floor if off). Per trial the
-state is the two foot pitches th1 (rear) and th2 (front) (a foot's axis direction
-(cos th, sin th) in the side view; th1 > 0 > th2 is an ∩ arch, concave toward the ground)
-and the two feet's floor anchors a1, a2 (where each foot would be if it rolled back to flat
-without sliding).
+z = 0 (a half-cylinder, params.trough; a flat floor if off). Per trial the state is the two
+foot pitches th1 (rear) and th2 (front) (a foot's axis direction (cos th, sin th) in the
+side view; th1 > 0 > th2 is an ∩ arch, concave toward the ground) and the robot's position.
+This module holds the geometry, the potential energy (the strip's bending with the IPMC's
+end moments, gravity, each foot's own actuator dipole energy, the foot-foot dipole energy,
+the floor under a sagging strip) and the normal forces. The two feet feel unequal actuator
+torques (they sit at different places, pitch differently and have opposite polarity), so
+the shape has an arch mode and an S mode.
 
-Each step (dt_gait_s): (th1, th2) is the local minimum of the potential energy (the strip's
-bending with the IPMC's end moments, gravity, each foot's own actuator dipole energy, the
-foot-foot dipole energy, the floor under a sagging strip), tracked by a predictor and damped
-Newton steps on a 3 x 3 finite-difference stencil. The two feet feel unequal actuator torques
-(they sit at different places, pitch differently and have opposite polarity), so the shape
-has an arch mode and an S mode. The change of anchor separation S(th1, th2) must then be
-taken by sliding: Coulomb stick-slip per foot picks which foot anchors from the normal forces
-that the actuator's forces and torques leave on each foot (lift-off when a normal force would
-be negative), with the feet's momentum (sliding and rolling) in the balance. With
-shape_friction the shape itself is held while the weaker anchor's static friction can hold
-it (the 3D model's late snap-through, docs/simulation.md §9). All trials run at once
-(axis 0).
+Two steppers (params.foot_dynamics):
+- "coupled" (the default, gait_coupled.py): pitches and position in one implicit step with
+  Coulomb friction at each foot's contact.
+- "rolling" (the previous revisions', in GaitModel.run below): each step (th1, th2) is the
+  local minimum of the energy plus the pitch inertia about the contacts, by a predictor and
+  damped Newton steps on a 3 x 3 stencil; the change of the feet's anchor separation is then
+  taken by sliding, Coulomb stick-slip per foot picking which foot anchors, with the feet's
+  momentum in the balance; with shape_friction the shape is held while the weaker anchor's
+  static friction can hold it.
+All trials run at once (axis 0).
 """
 
 from __future__ import annotations
@@ -562,7 +563,8 @@ class GaitModel:
         """Simulate all trials over the gait time grid t_s.
 
         magnet_angle_rad and moment_n_m are (n, steps): the true magnet angle (with the trial's
-        offset) and the IPMC moment. The run stops early once every trial is past stop_x_mm.
+        offset) and the IPMC moment. The run stops early once every trial is past stop_x_mm
+        (the coupled stepper stops stepping each trial once it is past, holding its state).
         friction_scatter (n, 2) are standard-normal draws for the per-foot friction (so that
         scenarios can share them: paired trials); drawn from rng if None.
         """
