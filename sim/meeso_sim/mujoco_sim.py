@@ -18,6 +18,7 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -43,8 +44,8 @@ class Gait3dResult:
     t_s: Array  # (steps,)
     x_mm: Array  # (n, steps) robot position (mean of the foot centres)
     alpha_rad: Array  # (n, steps) (elevation of the rear foot - that of the front) / 2
-    n_rear_n: Array  # (n, steps) not computed by the 3D model (NaN)
-    n_front_n: Array
+    n_rear_n: Array  # (n, steps) the trough's vertical reaction on each foot, N (run's
+    n_front_n: Array  # contact_forces=True; NaN otherwise)
     reached_s: Array  # (n,)
     unstable: npt.NDArray[np.bool_]  # (n,) trials MuJoCo had to reset (their rows are NaN)
     pitch_rear_rad: Array  # (n, steps) elevation of each foot's axis (+ = its +x end up)
@@ -89,6 +90,40 @@ def foot_loads(pos: Array, m_feet: Array, m_a: Array, r_a: Array) -> tuple[Array
     return force, np.cross(m_feet, field)
 
 
+class _Reactions:
+    """The trough's vertical reaction on each foot, read off every simulation of a batch:
+    its state copied out, a forward pass for the contact forces at that state (the loads are
+    the last step's), and each contact's force on the foot's ring taken to the world frame."""
+
+    def __init__(self, batch: Any, n: int, g_rear: int, g_front: int) -> None:
+        import mujoco
+
+        self.batch = batch
+        self.models = [batch.get_model(i) for i in range(n)]  # friction differs per trial
+        self.data = mujoco.MjData(self.models[0])
+        self.geoms = (g_rear, g_front)
+        self.f6 = np.zeros(6)
+
+    def vertical_n(self) -> tuple[Array, Array]:
+        import mujoco
+
+        out = np.zeros((2, len(self.models)))
+        d, f6 = self.data, self.f6
+        for i, m in enumerate(self.models):
+            self.batch.get_data(i, d)
+            mujoco.mj_forward(m, d)
+            for c in range(d.ncon):
+                con = d.contact[c]
+                for k, g in enumerate(self.geoms):
+                    if g in (con.geom1, con.geom2):
+                        mujoco.mj_contactForce(m, d, c, f6)
+                        # f6[:3]: geom1's push on geom2 in the contact frame (rows: the
+                        # normal, two tangents); the foot may be either geom
+                        world = con.frame.reshape(3, 3).T @ f6[:3]
+                        out[k, i] += world[2] if con.geom2 == g else -world[2]
+        return out[0], out[1]
+
+
 class Mujoco3dModel:
     """Same `run` as gait.GaitModel; t_s is the physics step grid (dt = model3d.dt_s)."""
 
@@ -111,7 +146,11 @@ class Mujoco3dModel:
         friction_scatter: Array | None = None,
         actuator_on: bool = True,
         qpos_every_s: float | None = None,
+        contact_forces: bool = False,
     ) -> Gait3dResult:
+        """contact_forces: also record the trough's vertical reaction on each foot (the
+        z-component of its contacts' forces, as the reduced model's n_rear_n / n_front_n);
+        off by default, since it costs a forward pass per trial per sample."""
         import mujoco
         from mujoco.batch import Batch
 
@@ -182,8 +221,12 @@ class Mujoco3dModel:
         every = max(round(RECORD_EVERY_S / dt), 1)
         rec = list(range(0, steps, every))
         cols = {
-            k: np.full((n, len(rec)), np.nan) for k in ("x", "xr", "xf", "zr", "zf", "pr", "pf")
+            k: np.full((n, len(rec)), np.nan)
+            for k in ("x", "xr", "xf", "zr", "zf", "pr", "pf", "nr", "nf")
         }
+        reactions = (
+            _Reactions(batch, n, gid("foot_rear"), gid("foot_front")) if contact_forces else None
+        )
         last = len(rec)
         j = 0
         q_every = max(round(qpos_every_s / dt), 1) if qpos_every_s else 0
@@ -204,6 +247,8 @@ class Mujoco3dModel:
                 cols["x"][:, j] = 0.5 * (xr[:, 0] + xf[:, 0]) * 1e3
                 cols["pr"][:, j] = np.arctan2(xmat[:, b_r, 6], xmat[:, b_r, 0])
                 cols["pf"][:, j] = np.arctan2(xmat[:, b_f, 6], xmat[:, b_f, 0])
+                if reactions is not None:
+                    cols["nr"][:, j], cols["nf"][:, j] = reactions.vertical_n()
                 j += 1
                 if j % 5 == 0:
                     if on_step is not None:
@@ -226,13 +271,12 @@ class Mujoco3dModel:
             )
             for c in cols.values():
                 c[bad] = np.nan
-        nan = np.full((n, last), np.nan)
         return Gait3dResult(
             t_s=t_rec,
             x_mm=cols["x"][:, sl],
             alpha_rad=0.5 * (cols["pr"][:, sl] - cols["pf"][:, sl]),
-            n_rear_n=nan,
-            n_front_n=nan.copy(),
+            n_rear_n=cols["nr"][:, sl],
+            n_front_n=cols["nf"][:, sl],
             reached_s=np.full(n, float(t_rec[-1])),
             unstable=bad,
             pitch_rear_rad=cols["pr"][:, sl],

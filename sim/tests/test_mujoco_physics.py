@@ -202,6 +202,36 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
     assert np.abs(v_end[3:]).max() < 1e-2, v_end[3:]  # rad/s, its rotation and the hinges
 
 
+def test_at_rest_the_troughs_reactions_on_the_two_feet_carry_the_robots_weight_in_water() -> None:
+    """The recorded reactions (contact_forces=True) against the weight less buoyancy of every
+    body: a wrong sign, frame or geom in the contact sum would fail it."""
+    p = _quiet()
+    model = Mujoco3dModel(p)
+    dt = p.model3d.dt_s
+    t = np.arange(round(1.0 / dt)) * dt
+    rng = np.random.default_rng(2)
+    trials = draw_trials(2, rng, p.actuator, p.noise, robot_axis_z_m=p.foot.radius_m)
+    angle = np.zeros((2, len(t)))
+    res = model.run(
+        t,
+        angle,
+        np.zeros_like(angle),
+        trials,
+        np.array([-2e-3, 1e-3]),
+        rng,
+        actuator_on=False,
+        contact_forces=True,
+    )
+    m = model.model
+    weight_n = float(np.sum(m.body_mass * (1.0 - m.body_gravcomp))) * 9.81
+    late = res.t_s > 0.5
+    total = res.n_rear_n[:, late] + res.n_front_n[:, late]
+    np.testing.assert_allclose(total, weight_n, rtol=0.02)
+    # the robot is symmetric but for its clamps' sides: each foot carries about half
+    share = res.n_rear_n[:, late] / total
+    assert np.all((share > 0.4) & (share < 0.6)), share
+
+
 # ------------------------------------------------------------ time-step choice --
 def test_halving_the_time_step_changes_the_speed_at_x0_by_less_than_2_percent() -> None:
     """The gait is irregular from turn to turn (stick-slip), so this is a statistical check on
