@@ -102,7 +102,8 @@ class BodyParams:
     # arc_blend: the S mode's share of the cubic (1) against the full sine (0) [CAL], chosen
     # with foot.pitch_damping_n_m_s on the DC sweep against the 3D model (docs/simulation.md
     # §3); the pure cubic lets the coupled model fold into an S at +3 V, which the 3D robot
-    # does not do
+    # does not do at its 15 segments (it does at 20 and more: the share's S stiffness is
+    # the 15-segment chain's, docs/simulation.md §8.6, §9)
     strip_s_cubic_share: float = 0.8
     floor_stiffness_n_m_rad: float = 2.0e-3  # [A] the floor resisting a sag beyond contact
     m0_raw: float = M0_PAPER_RAW  # [P Eq. 8] the printed number
