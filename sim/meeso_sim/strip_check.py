@@ -30,6 +30,7 @@ from .batch import draw_seeded_trials, run_batch
 from .controllers import LawSpec
 from .executor import trial_seeds_for
 from .gait import GaitModel
+from .magnet import FrequencySchedule
 from .metrics import speed_at_x0
 from .params import DEFAULT, SimParams
 
@@ -136,8 +137,7 @@ def _dc_moment_n_m(p: SimParams, volts: float) -> float:
 def states_table(trials: int, seconds: float, p: SimParams = DEFAULT) -> str:
     """Per 30° of the turn (t >= 2 s): the vertical reactions, both models (mN), and the
     foot separation at the 3D's pitches, 3D minus the reduced kinematics (µm)."""
-    from .magnet import FrequencySchedule
-    from .mujoco_sim import Mujoco3dModel
+    from .mujoco_sim import Mujoco3dModel  # here: the reduced path never imports mujoco
 
     seeds = trial_seeds_for(1, trials)
     base, start, scatter = draw_seeded_trials(seeds, p)
