@@ -95,11 +95,12 @@ class _Reactions:
     its state copied out, a forward pass for the contact forces at that state (the loads are
     the last step's), and each contact's force on the foot's ring taken to the world frame."""
 
-    def __init__(self, batch: Any, n: int, g_rear: int, g_front: int) -> None:
+    def __init__(self, batch: Any, g_rear: int, g_front: int) -> None:
         import mujoco
 
         self.batch = batch
-        self.models = [batch.get_model(i) for i in range(n)]  # friction differs per trial
+        # one model per simulation: the feet's friction differs per trial
+        self.models = [batch.get_model(i) for i in range(batch.nsim)]
         self.data = mujoco.MjData(self.models[0])
         self.geoms = (g_rear, g_front)
         self.f6 = np.zeros(6)
@@ -225,7 +226,7 @@ class Mujoco3dModel:
             for k in ("x", "xr", "xf", "zr", "zf", "pr", "pf", "nr", "nf")
         }
         reactions = (
-            _Reactions(batch, n, gid("foot_rear"), gid("foot_front")) if contact_forces else None
+            _Reactions(batch, gid("foot_rear"), gid("foot_front")) if contact_forces else None
         )
         last = len(rec)
         j = 0

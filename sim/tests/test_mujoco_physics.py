@@ -12,11 +12,11 @@ import numpy as np
 from meeso_sim.batch import run_batch
 from meeso_sim.calibration_scan_3d import paired_change
 from meeso_sim.controllers import LawSpec
-from meeso_sim.magnet import FrequencySchedule, draw_trials
+from meeso_sim.magnet import FrequencySchedule, MagnetTrials, draw_trials
 from meeso_sim.magnetics import dipole_energy
 from meeso_sim.metrics import speed_at_x0
 from meeso_sim.mujoco_model import mjcf
-from meeso_sim.mujoco_sim import Mujoco3dModel, feet_dipoles, foot_loads
+from meeso_sim.mujoco_sim import Gait3dResult, Mujoco3dModel, feet_dipoles, foot_loads
 from meeso_sim.params import DEFAULT, SimParams
 
 
@@ -166,17 +166,28 @@ def _energy_j(m: mujoco.MjModel, d: mujoco.MjData, p: SimParams, r_a: np.ndarray
     return kinetic + spring + gravity + float(mag)
 
 
-def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() -> None:
-    p = _quiet()
+def _at_rest(
+    p: SimParams, seconds: float, seed: int, start_x_m: list[float], **run_kw: object
+) -> tuple[Mujoco3dModel, MagnetTrials, Gait3dResult]:
+    """One trial per start position, the magnet standing still, 0 V."""
     model = Mujoco3dModel(p)
     dt = p.model3d.dt_s
-    t = np.arange(round(3.0 / dt)) * dt
-    rng = np.random.default_rng(1)
-    trials = draw_trials(1, rng, p.actuator, p.noise, robot_axis_z_m=p.foot.radius_m)
-    angle = np.zeros((1, len(t)))  # the magnet stands still
-    res = model.run(
-        t, angle, np.zeros_like(angle), trials, np.array([-2e-3]), rng, qpos_every_s=0.05
-    )
+    t = np.arange(round(seconds / dt)) * dt
+    rng = np.random.default_rng(seed)
+    n = len(start_x_m)
+    trials = draw_trials(n, rng, p.actuator, p.noise, robot_axis_z_m=p.foot.radius_m)
+    angle = np.zeros((n, len(t)))
+    res = model.run(t, angle, np.zeros_like(angle), trials, np.array(start_x_m), rng, **run_kw)
+    return model, trials, res
+
+
+def _weight_in_water_n(m: mujoco.MjModel) -> float:
+    return float(np.sum(m.body_mass * (1.0 - m.body_gravcomp))) * 9.81
+
+
+def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() -> None:
+    p = _quiet()
+    model, trials, res = _at_rest(p, 3.0, 1, [-2e-3], qpos_every_s=0.05)
     m = model.model
     d = mujoco.MjData(m)
     assert res.qpos is not None and res.qvel is not None
@@ -188,7 +199,7 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
     # The scale of the slack: what it shed while settling, but at least the energy of lifting
     # the robot's weight in water by 10 µm (when it starts settled, the series is the soft
     # contacts' nJ-level noise, which the energy sum does not include).
-    weight_n = float(np.sum(m.body_mass * (1.0 - m.body_gravcomp))) * 9.81
+    weight_n = _weight_in_water_n(m)
     scale = max(float(np.ptp(e)), weight_n * 10e-6)
     # never above the energy it had before (a little slack for the soft contacts)
     assert np.all(e[1:] <= np.minimum.accumulate(e)[:-1] + 0.02 * scale), np.diff(e)
@@ -205,25 +216,10 @@ def test_a_still_magnet_and_0v_the_robot_settles_and_its_energy_does_not_grow() 
 def test_at_rest_the_troughs_reactions_on_the_two_feet_carry_the_robots_weight_in_water() -> None:
     """The recorded reactions (contact_forces=True) against the weight less buoyancy of every
     body: a wrong sign, frame or geom in the contact sum would fail it."""
-    p = _quiet()
-    model = Mujoco3dModel(p)
-    dt = p.model3d.dt_s
-    t = np.arange(round(1.0 / dt)) * dt
-    rng = np.random.default_rng(2)
-    trials = draw_trials(2, rng, p.actuator, p.noise, robot_axis_z_m=p.foot.radius_m)
-    angle = np.zeros((2, len(t)))
-    res = model.run(
-        t,
-        angle,
-        np.zeros_like(angle),
-        trials,
-        np.array([-2e-3, 1e-3]),
-        rng,
-        actuator_on=False,
-        contact_forces=True,
+    model, _, res = _at_rest(
+        _quiet(), 1.0, 2, [-2e-3, 1e-3], actuator_on=False, contact_forces=True
     )
-    m = model.model
-    weight_n = float(np.sum(m.body_mass * (1.0 - m.body_gravcomp))) * 9.81
+    weight_n = _weight_in_water_n(model.model)
     late = res.t_s > 0.5
     total = res.n_rear_n[:, late] + res.n_front_n[:, late]
     np.testing.assert_allclose(total, weight_n, rtol=0.02)
