@@ -424,9 +424,17 @@ class GaitModel:
 
     # -------------------------------------------------------------- loads --
     def normal_forces(
-        self, th: Array, x: Array, m_a: Array, r_a: Array, sh: Shape | None = None
+        self,
+        th: Array,
+        x: Array,
+        m_a: Array,
+        r_a: Array,
+        sh: Shape | None = None,
+        accel: tuple[Array, ...] | None = None,
     ) -> tuple[Array, Array, Array, Array]:
-        """(N_rear, N_front, N_body, F_x): floor reactions and the actuator's pull along x."""
+        """(N_rear, N_front, N_body, F_x): floor reactions and the actuator's pull along x.
+        accel: the feet's accelerations (x1'', z1'', th1'', x2'', z2'', th2''), whose
+        inertial forces and couples join the balance (d'Alembert); None: quasi-static."""
         g = self.geo
         th1, th2 = th[:, 0], th[:, 1]
         if sh is None:
@@ -436,6 +444,10 @@ class GaitModel:
         x1, x2 = x - 0.5 * sh.dx, x + 0.5 * sh.dx
         f1x, f1z, t1 = _mag_loads(x1, sh.z1, pol * c1, pol * s1, m_a, r_a)
         f2x, f2z, t2 = _mag_loads(x2, sh.z2, -pol * c2, -pol * s2, m_a, r_a)
+        if accel is not None:
+            m, i_cm = self.slide_mass_kg, self.pitch_inertia_cm_kg_m2
+            f1x, f1z, t1 = f1x - m * accel[0], f1z - m * accel[1], t1 - i_cm * accel[2]
+            f2x, f2z, t2 = f2x - m * accel[3], f2z - m * accel[4], t2 - i_cm * accel[5]
         c1x = x1 - g.contact_offset(th1)
         c2x = x2 - g.contact_offset(th2)
         span = np.maximum(c2x - c1x, 1e-4)
@@ -579,6 +591,8 @@ class GaitModel:
         geo = self.geo
         if p.foot_dynamics not in ("coupled", "rolling"):
             raise ValueError(f"foot_dynamics {p.foot_dynamics!r}: use 'coupled' or 'rolling'")
+        if p.normal_forces not in ("quasi_static", "dynamic"):
+            raise ValueError(f"normal_forces {p.normal_forces!r}: use 'quasi_static' or 'dynamic'")
         iters = p.newton_iters
         # pitch inertia of a foot about its floor contact; the body's losses damp the pitch
         # velocity carried into the next step (implicit Euler on th'' = -dU/dth / I)

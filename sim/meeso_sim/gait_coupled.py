@@ -22,7 +22,9 @@ the medium's drag on the foot centres, l_i the slip of contact i per unit step (
 front foot, a sagging strip's middle) and c_i = mu_i N_i its friction capacity. The problem
 is convex; its dual is a box-constrained QP in the three friction forces, solved by projected
 Gauss-Seidel warm-started from the last step. The normal forces come from the robot's
-quasi-static balance where the energy is expanded (GaitModel.normal_forces).
+quasi-static balance where the energy is expanded (GaitModel.normal_forces), or with
+params.normal_forces = "dynamic" from its dynamic balance: the feet's inertial forces and
+couples (d'Alembert) join the loads, from their accelerations over the last three steps.
 """
 
 from __future__ import annotations
@@ -64,7 +66,13 @@ class SteppedModel(Protocol):
     def settle(self, th: Array, x: Array, m_a: Array, r_a: Array, moment: Array) -> Array: ...
 
     def normal_forces(
-        self, th: Array, x: Array, m_a: Array, r_a: Array, sh: Any = None
+        self,
+        th: Array,
+        x: Array,
+        m_a: Array,
+        r_a: Array,
+        sh: Any = None,
+        accel: tuple[Array, ...] | None = None,
     ) -> tuple[Array, Array, Array, Array]: ...
 
 
@@ -129,6 +137,19 @@ def _derivative(f: Callable[[Array], Array], th: Array) -> Array:
     return (both[..., :k] - both[..., k:]) / (2 * FD_RAD)
 
 
+def _foot_states(geo: Any, th: Array, x: Array) -> tuple[Array, ...]:
+    """(x1, z1, th1, x2, z2, th2): both feet's centres and pitches."""
+    dx = geo.shape(th[:, 0], th[:, 1]).dx
+    return (
+        x - 0.5 * dx,
+        geo.centre_z(th[:, 0]),
+        th[:, 0],
+        x + 0.5 * dx,
+        geo.centre_z(th[:, 1]),
+        th[:, 1],
+    )
+
+
 def run_coupled(
     model: SteppedModel,
     t_s: Array,
@@ -165,6 +186,8 @@ def run_coupled(
     lam = np.zeros((n, 3))
     n1, n2, _, _ = model.normal_forces(th, x, m_a, r_a)
     rows = np.arange(n)
+    dynamic = p.normal_forces == "dynamic"
+    hist: list[tuple[Array, ...]] = []  # the last three steps' _foot_states
     record(0, rows, th, x, n1, n2)
     for k in range(1, steps):
         m_a, r_a = actuator(k)
@@ -189,8 +212,16 @@ def run_coupled(
             moment_n_m[rows, k][:, None],
             sh,
         )
-        # the normal forces (and so the friction capacities) where the energy is expanded
-        n1, n2, nb, _ = model.normal_forces(lin[:, :2], lin[:, 2], m_a, r_a, sh.column(0))
+        # the normal forces (and so the friction capacities) where the energy is expanded;
+        # "dynamic": with the feet's inertial loads, their accelerations from the last three
+        # steps (so two steps late: an explicit estimate keeps the step's problem convex)
+        accel = None
+        if dynamic and len(hist) == 3:
+            h0, h1, h2 = hist
+            accel = tuple((h2[j] - 2.0 * h1[j] + h0[j]) / dt**2 for j in range(6))
+        n1, n2, nb, _ = model.normal_forces(
+            lin[:, :2], lin[:, 2], m_a, r_a, sh.column(0), accel=accel
+        )
         hh = FD_RAD
         g1 = (e[:, 1] - e[:, 2]) / (2 * hh)
         g2 = (e[:, 3] - e[:, 4]) / (2 * hh)
@@ -259,6 +290,9 @@ def run_coupled(
         v = y / h
         q_new = qb + y
         th, x = q_new[:, :2].copy(), q_new[:, 2].copy()
+        if dynamic:
+            hist.append(_foot_states(geo, th, x))
+            del hist[:-3]
         record(k, rows, th, x, n1, n2)
         if k % 50 == 0:
             if on_step is not None:
@@ -269,6 +303,7 @@ def run_coupled(
                     return k + 1
                 if not np.all(keep):
                     rows = rows[keep]
+                    hist[:] = [tuple(a[keep] for a in hh) for hh in hist]
                     th, x, v, lam, mu = th[keep], x[keep], v[keep], lam[keep], mu[keep]
                     mu_body = mu_body[keep]
                     if q_prev is not None and v_prev is not None:

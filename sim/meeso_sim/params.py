@@ -269,6 +269,12 @@ class SimParams:
     # (each foot pitches about its contact; the anchors' slides picked from stick/slip
     # candidates afterwards; with shape_friction) [A]
     foot_dynamics: str = "coupled"
+    # the coupled stepper's normal forces, and so its friction capacities [C]: "dynamic",
+    # the robot's balance under gravity, buoyancy, the magnetic loads and the feet's
+    # inertial forces and couples (d'Alembert; in the snap-through they move several mN
+    # between the feet, as the 3D model's contact forces do, docs/simulation.md §1, §9);
+    # "quasi_static", without the inertial terms (the previous revisions')
+    normal_forces: str = "dynamic"
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1

@@ -14,11 +14,11 @@ def test_table1_runs_the_three_methods_with_the_firmware(
     tmp_path: Path, native_firmware_available: bool
 ) -> None:
     # medium rig, ~2 mm/turn; the slowest of these 8 trials (its rear foot's friction draw
-    # well above its front foot's, docs/simulation.md §9) needs ~30 s to 20 mm
-    tab = table1(8, tmp_path, progress=False, duration_s=40.0)
+    # well above its front foot's, docs/simulation.md §9) needs ~47 s from x = 0 to 20 mm
+    tab = table1(8, tmp_path, progress=False, duration_s=60.0)
     text = tab.format()
     assert "20 mm" in text and "60 mm" in text and "paper (experiment)" in text
-    # 40 s is too short for most robots to reach 60 mm: said ("k/8" or "not reached"), not hidden
+    # 60 s is too short for most robots to reach 60 mm: said ("k/8" or "not reached"), not hidden
     row60 = next(line for line in text.splitlines() if line.strip().startswith("60 mm"))
     assert "not reached" in row60 or re.search(r"\([0-7]/8\)", row60), row60
     st = {m: tab.row(m, "20") for m in ("No Act.", "DC Act.", "SQW Act.")}

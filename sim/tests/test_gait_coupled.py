@@ -75,3 +75,62 @@ def test_both_steppers_walk_forward_faster_with_positive_voltage(params: SimPara
     travel_neg, travel_pos = neg[:, -1] - neg[:, 0], pos[:, -1] - pos[:, 0]
     assert np.all(travel_neg > 2.0), travel_neg
     assert travel_pos.mean() > 1.3 * travel_neg.mean(), (travel_pos, travel_neg)
+
+
+def test_dynamic_normal_forces_carry_the_feet_inertia() -> None:
+    """Newton-Euler on the whole robot: the floor's extra push is the feet's mass times their
+    upward accelerations, and a pitch acceleration needs a couple from the floor, a load
+    moved from one contact to the other, span·dN_front = -I_cm (th1'' + th2'')."""
+    from meeso_sim.gait import GaitModel
+
+    gm = GaitModel(DEFAULT, medium="paper")
+    rng = np.random.default_rng(8)
+    n = 16
+    th = np.stack([rng.uniform(0.05, 0.4, n), rng.uniform(-0.4, -0.05, n)], axis=1)
+    x = rng.uniform(-0.01, 0.01, n)
+    m_a = np.tile([0.0, 0.0, -33.0], (n, 1))
+    r_a = np.tile([0.0, 0.0, 0.22], (n, 1))
+    zero = np.zeros(n)
+    q1, q2, _, _ = gm.normal_forces(th, x, m_a, r_a)
+    s1, s2, _, _ = gm.normal_forces(th, x, m_a, r_a, accel=(zero,) * 6)
+    np.testing.assert_allclose((s1, s2), (q1, q2), rtol=0, atol=1e-15)
+
+    a1z, a2z = rng.normal(0.0, 2.0, n), rng.normal(0.0, 2.0, n)  # m/s²
+    d1, d2, _, _ = gm.normal_forces(th, x, m_a, r_a, accel=(zero, a1z, zero, zero, a2z, zero))
+    np.testing.assert_allclose(
+        (d1 - q1) + (d2 - q2), gm.slide_mass_kg * (a1z + a2z), rtol=1e-9, atol=1e-12
+    )
+
+    al1, al2 = rng.normal(0.0, 300.0, n), rng.normal(0.0, 300.0, n)  # rad/s²
+    p1, p2, _, _ = gm.normal_forces(th, x, m_a, r_a, accel=(zero, zero, al1, zero, zero, al2))
+    np.testing.assert_allclose(p1 - q1, -(p2 - q2), rtol=0, atol=1e-12)
+    sh = gm.geo.shape(th[:, 0], th[:, 1])
+    span = sh.dx - gm.geo.contact_offset(th[:, 1]) + gm.geo.contact_offset(th[:, 0])
+    np.testing.assert_allclose(
+        span * (p2 - q2), -gm.pitch_inertia_cm_kg_m2 * (al1 + al2), rtol=1e-9, atol=1e-15
+    )
+    assert np.abs(p2 - q2).max() > 1e-4  # the couples moved a measurable load (> 0.1 mN)
+
+
+def test_the_coupled_stepper_uses_the_dynamic_normal_forces_only_when_asked() -> None:
+    """At rest the two balances agree; in the walk the inertial terms move load between the
+    feet (recorded n_rear_n, n_front_n), by mN in the snap-through."""
+    import dataclasses as dc
+
+    law = [LawSpec("dc", dc_voltage_v=0.0)]
+    runs = {}
+    for mode in ("quasi_static", "dynamic"):
+        p = dc.replace(DEFAULT, normal_forces=mode)
+        runs[mode] = run_batch(
+            law, 2, "ideal", params=p, duration_s=3.0, stop_x_mm=None, medium="paper"
+        ).gait
+    q, d = runs["quasi_static"], runs["dynamic"]
+    # the first steps (before three states are known) are the same balance
+    np.testing.assert_allclose(d.n_rear_n[:, :3], q.n_rear_n[:, :3], rtol=1e-12)
+    gap = np.abs(d.n_front_n - q.n_front_n).max()
+    assert gap > 1e-3, gap  # > 1 mN somewhere in three turns
+    with pytest.raises(ValueError, match="normal_forces"):
+        run_batch(
+            law, 1, "ideal", params=dc.replace(DEFAULT, normal_forces="static"),
+            duration_s=0.1, stop_x_mm=None, medium="paper",
+        )  # fmt: skip
