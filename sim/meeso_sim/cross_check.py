@@ -121,8 +121,11 @@ def _gait_figure(traces: dict[str, Any], path: Path) -> None:
     plt.close(fig)
 
 
+TRACE_FROM_S, TRACE_S = 3.0, 2.0  # the trace figure's window: the 4th and 5th turn
+
+
 def _window(g: Any, row: int, t_from: float) -> tuple[np.ndarray, ...]:
-    k = (g.t_s >= t_from) & (g.t_s < t_from + 2.0)
+    k = (g.t_s >= t_from) & (g.t_s < t_from + TRACE_S)
     return (
         g.t_s[k],
         g.pitch_rear_rad[row, k],
@@ -218,16 +221,23 @@ def main(argv: list[str] | None = None) -> int:
         names = [name for name, _ in paper_laws()]
         for label in traces:
             row = slices[names.index(label)].start
-            traces[label][model] = _window(g, row, 3.0)
+            traces[label][model] = _window(g, row, TRACE_FROM_S)
         rig, _, _, cpu_r = _run(model, TABLE1_LAWS, n, dur, "rig", params)
         res[model] = {"paper": paper, "rig": rig}
         meta[model] = f"{n} trials x {dur:g} s, {cpu_p + cpu_r:.0f} s CPU"
         print(f"{model}: done ({meta[model]})", flush=True)
     (args.out / "cross_check.json").write_text(json.dumps({"meta": meta, "results": res}, indent=2))
-    _gait_figure(traces, args.out / "cross_check_gait.png")
     print(table(res, meta))
     print()
     print(periodic_ranking(res))
+    short = [m for m, (_, dur) in runs.items() if dur < TRACE_FROM_S + TRACE_S]
+    if short:
+        print(
+            f"\nno trace figure: it shows t = {TRACE_FROM_S:g}-{TRACE_FROM_S + TRACE_S:g} s of "
+            f"each model, and {', '.join(short)} ran shorter (--duration-3d)"
+        )
+    else:
+        _gait_figure(traces, args.out / "cross_check_gait.png")
     return 0
 
 
