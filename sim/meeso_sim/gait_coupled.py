@@ -79,7 +79,7 @@ class SteppedModel(Protocol):
 FD_RAD = 2e-4  # finite-difference step for the pitch derivatives (as GaitModel's stencil)
 FD_X_M = 1e-5  # finite-difference step along X for the actuator's pull
 MAX_STEP_RAD = 0.1  # trust radius: no foot pitches by more in one step (guard only)
-PGS_SWEEPS = 3  # projected Gauss-Seidel sweeps per step, warm-started from the last (§3: as 30)
+PGS_SWEEPS = 3  # solve_friction's default sweeps (the stepper takes params.friction_sweeps)
 # stencil offsets (th1, th2, X): GaitModel's 3 x 3 pitch stencil, then X +- FD_X_M
 _STENCIL = np.array(
     [
@@ -187,6 +187,7 @@ def run_coupled(
     n1, n2, _, _ = model.normal_forces(th, x, m_a, r_a)
     rows = np.arange(n)
     dynamic = p.normal_forces == "dynamic"
+    sweeps = p.friction_sweeps
     hist: list[tuple[Array, ...]] = []  # the last three steps' _foot_states
     record(0, rows, th, x, n1, n2)
     for k in range(1, steps):
@@ -280,9 +281,9 @@ def run_coupled(
         cap[:, 1] = mu[:, 1] * geo.wedge(lin[:, 1]) * np.maximum(n2, 0.0)
         cap[:, 2] = mu_body * np.maximum(nb, 0.0)
         if np.any(cap[:, 2] > 0.0):
-            y, lam = solve_friction(a, r, lmat, cap, lam)
+            y, lam = solve_friction(a, r, lmat, cap, lam, sweeps)
         else:  # no strip on the floor anywhere: two contacts
-            y, lam2 = solve_friction(a, r, lmat[:, :, :2], cap[:, :2], lam[:, :2])
+            y, lam2 = solve_friction(a, r, lmat[:, :, :2], cap[:, :2], lam[:, :2], sweeps)
             lam = np.zeros((len(x), 3))
             lam[:, :2] = lam2
         big = np.abs(y[:, :2]).max(axis=1)

@@ -275,6 +275,9 @@ class SimParams:
     # between the feet, as the 3D model's contact forces do, docs/simulation.md §1, §9);
     # "quasi_static", without the inertial terms (the previous revisions')
     normal_forces: str = "dynamic"
+    # projected Gauss-Seidel sweeps of the coupled stepper's friction solve per step,
+    # warm-started from the step before [A]: 30 change the speeds by < 0.2 % (§3 step 4)
+    friction_sweeps: int = 3
     # damped Newton steps per gait step on the two foot pitches (after a predictor) [A]:
     # checked against 4 steps in docs/simulation.md
     newton_iters: int = 1

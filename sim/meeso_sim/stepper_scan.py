@@ -17,7 +17,6 @@ import time
 
 import numpy as np
 
-from . import gait_coupled
 from .batch import run_batch
 from .controllers import LawSpec
 from .executor import trial_seeds_for
@@ -100,13 +99,11 @@ def main(argv: list[str] | None = None) -> int:
         ),
         flush=True,
     )
-    sweeps = gait_coupled.PGS_SWEEPS
-    gait_coupled.PGS_SWEEPS = 30
-    try:
-        t0 = time.perf_counter()
-        print(row("chosen, 30 friction sweeps a step", p0, args.trials), flush=True)
-    finally:
-        gait_coupled.PGS_SWEEPS = sweeps
+    t0 = time.perf_counter()
+    print(
+        row("chosen, 30 friction sweeps a step", dc.replace(p0, friction_sweeps=30), args.trials),
+        flush=True,
+    )
     print(f"(the last row took {time.perf_counter() - t0:.1f} s)")
     print(f"3D model, same seeds: {' / '.join(f'{r:+.0f}' for r in REF_3D_PCT if r)} %")
     return 0
