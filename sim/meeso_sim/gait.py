@@ -35,19 +35,15 @@ import numpy.typing as npt
 from .gait_coupled import run_coupled
 from .magnet import MagnetTrials, dipole_direction
 from .params import DEFAULT, MU0, SimParams
+from .stencil import FD_RAD, PITCH_STENCIL
 
 Array = npt.NDArray[np.float64]
 
 _K = MU0 / (4 * np.pi)
-_FD_RAD = 2e-4  # finite-difference step of the Newton stencil
 _MAX_STEP_RAD = 0.05  # trust radius of one Newton step
 _START_ITERS = 40  # Newton steps from flat when the robot is put down
 _PITCH_LIMIT_RAD = 1.3  # a foot pitched further would lie on its face (guard only)
 _WALL_N_M_PER_RAD = 0.05  # the guard's stiffness: 10x the foot-foot torque scale
-# stencil offsets (th1, th2) in units of _FD_RAD: centre, ±1, ±2, corners
-_STENCIL = np.array(
-    [[0, 0], [1, 0], [-1, 0], [0, 1], [0, -1], [1, 1], [1, -1], [-1, 1], [-1, -1]], dtype=float
-)
 
 
 @dataclass(frozen=True)
@@ -370,8 +366,8 @@ class GaitModel:
 
         inertia = (th_pred, I/dt²): minimise U + I/(2dt²)·|th - th_pred|² instead, the
         implicit-Euler step of the feet's pitch dynamics (th_pred = th + dt·omega)."""
-        h = _FD_RAD
-        offs = _STENCIL * h
+        h = FD_RAD
+        offs = PITCH_STENCIL * h
         xs, ms, rs, mos = x[:, None], m_a[:, None, :], r_a[:, None, :], moment[:, None]
         for _ in range(iters):
             e = self.energy(

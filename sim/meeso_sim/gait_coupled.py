@@ -37,6 +37,7 @@ import numpy.typing as npt
 
 from .magnet import MagnetTrials
 from .params import SimParams
+from .stencil import FD_RAD, PITCH_STENCIL
 
 Array = npt.NDArray[np.float64]
 
@@ -76,26 +77,15 @@ class SteppedModel(Protocol):
     ) -> tuple[Array, Array, Array, Array]: ...
 
 
-FD_RAD = 2e-4  # finite-difference step for the pitch derivatives (as GaitModel's stencil)
 FD_X_M = 1e-5  # finite-difference step along X for the actuator's pull
 MAX_STEP_RAD = 0.1  # trust radius: no foot pitches by more in one step (guard only)
 PGS_SWEEPS = 3  # solve_friction's default sweeps (the stepper takes params.friction_sweeps)
-# stencil offsets (th1, th2, X): GaitModel's 3 x 3 pitch stencil, then X +- FD_X_M
-_STENCIL = np.array(
+# stencil offsets (th1, th2, X): GaitModel's 3 x 3 pitch stencil at X, then X +- FD_X_M
+_STENCIL = np.vstack(
     [
-        [0, 0, 0],
-        [1, 0, 0],
-        [-1, 0, 0],
-        [0, 1, 0],
-        [0, -1, 0],
-        [1, 1, 0],
-        [1, -1, 0],
-        [-1, 1, 0],
-        [-1, -1, 0],
-        [0, 0, 1],
-        [0, 0, -1],
-    ],
-    dtype=float,
+        np.column_stack([PITCH_STENCIL, np.zeros(len(PITCH_STENCIL))]),
+        [[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]],
+    ]
 ) * np.array([FD_RAD, FD_RAD, FD_X_M])
 
 
