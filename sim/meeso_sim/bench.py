@@ -43,7 +43,8 @@ def bench_reduced_full(trials: int) -> None:
     wall, cpu = time.perf_counter() - w0, time.process_time() - c0
     print(
         f"sim bench: reduced DC sweep -3..+3 V x {trials} trials x 60 s (no early stop), ideal: "
-        f"{wall:6.1f} s wall, {cpu:6.1f} s CPU (target <= 30 s on 2 cores)"
+        f"{wall:6.1f} s wall, {cpu:6.1f} s CPU (for reference: the <= 30 s target is the "
+        "sweep's as `meeso sim sweep` runs it, the first line)"
     )
 
 
